@@ -1,0 +1,1 @@
+# csi_frontend: targets are added by its own work.

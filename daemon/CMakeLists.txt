@@ -1,0 +1,1 @@
+# daemon: targets are added by its own work.

@@ -1,0 +1,1 @@
+# estimator: targets are added by its own work.

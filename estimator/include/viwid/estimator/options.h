@@ -1,0 +1,51 @@
+// Tunables of the estimator; mirrors viwid.v1.EstimatorConfig (proto/viwid/v1/
+// config.proto documents each field and its default). The daemon copies the
+// protobuf configuration into this struct; the library never sees protobuf.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Geometry>
+
+namespace viwid::est {
+
+enum class RobustLoss { kHuber, kCauchy, kTrivial };
+enum class ApInitMethod { kRssiPeak, kTriangulation };
+
+struct EstimatorOptions {
+  // Window.
+  double window_s = 20.0;
+  uint32_t max_keyframes = 0;  // 0 = bounded by window_s only
+  // Keyframes.
+  double keyframe_interval_s = 0.5;
+  double keyframe_translation_m = 0.3;
+  double keyframe_rotation_rad = 0.15;
+  // Odometry noise model when samples carry no covariance.
+  double odom_sigma_trans_per_m = 0.02;
+  double odom_sigma_rot_per_rad = 0.02;
+  double odom_sigma_rot_per_m = 0.002;
+  double odom_sigma_trans_floor_m = 0.002;
+  double odom_sigma_rot_floor_rad = 0.0005;
+  // Bearings.
+  double bearing_sigma_rad = 0.07;
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_scale = 1.345;
+  double gate_rad = 0.8;
+  bool thin_bearings_per_keyframe = true;
+  // APs.
+  ApInitMethod ap_init = ApInitMethod::kTriangulation;
+  double ap_height_m = 2.5;
+  double ap_height_sigma_m = 1.0;
+  double ap_dormant_after_s = 120.0;
+  uint32_t max_aps = 256;
+  // Array mounting: array frame -> body frame.
+  Eigen::Isometry3d body_T_array = Eigen::Isometry3d::Identity();
+  // Solver.
+  uint32_t max_iterations = 10;
+  double max_solve_time_s = 0.02;
+  uint32_t num_threads = 1;
+  // Batch mode (reference only): nothing is ever marginalized.
+  bool batch = false;
+};
+
+}  // namespace viwid::est

@@ -1,0 +1,11 @@
+# Tests per area (GoogleTest, discovered by CTest) and benchmarks (separate
+# targets; the test command never runs them).
+include(GoogleTest)
+foreach(area io csi_frontend estimator sim daemon clients deploy)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+if(VIWID_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
