@@ -55,11 +55,14 @@ add_custom_command(
 add_custom_target(viwid_proto_python ALL DEPENDS ${VIWID_PY_SRCS})
 set(VIWID_PYTHON_PROTO_DIR ${VIWID_PY_OUT} PARENT_SCOPE)
 
-# Shared helpers (filled by the foundation work: recording, validators, config).
-file(GLOB VIWID_IO_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-add_library(viwid_io STATIC ${VIWID_IO_SRCS})
+# Shared helpers: recording reader/writer, input validators, configuration.
+add_library(viwid_io STATIC
+  src/validate.cc
+  src/validate_sensors.cc
+  src/version.cc)
 target_include_directories(viwid_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(viwid_io PUBLIC viwid_proto PRIVATE viwid_warnings ZLIB::ZLIB)
+# Eigen only for the covariance check of the validators (header-only, private).
+target_link_libraries(viwid_io PUBLIC viwid_proto PRIVATE viwid_warnings ZLIB::ZLIB Eigen3::Eigen)
 target_compile_definitions(viwid_io PRIVATE VIWID_VERSION_STRING="${PROJECT_VERSION}")
