@@ -3,6 +3,7 @@
 #pragma once
 
 #include <complex>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -51,6 +52,7 @@ enum class PacketResult {
   kTimestampNotIncreasing,
   kTooManyTransmitters,
 };
+constexpr size_t kNumPacketResults = 10;  // number of PacketResult values
 const char* ToString(PacketResult r);
 
 }  // namespace viwid::csi

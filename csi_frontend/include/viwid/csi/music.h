@@ -1,0 +1,29 @@
+// MUSIC baseline on the PCAB window covariance: the pseudo-spectrum
+// 1 / || E_n^H a(theta) ||^2 with E_n the noise subspace of the sorted
+// eigen-solve. Because |a_m| = 1, || E_n^H a ||^2 = M - || E_s^H a ||^2, so
+// its peak is the maximum of || E_s^H a ||^2 over the signal subspace E_s
+// (P eigenvectors with lambda >= music_signal_threshold * lambda_max,
+// 1 <= P <= M-1). With P = 1 the result equals PCAB's.
+#pragma once
+
+#include <Eigen/Eigenvalues>
+
+#include "viwid/csi/azimuth_search.h"
+#include "viwid/csi/bearing_estimator.h"
+
+namespace viwid::csi {
+
+class MusicEstimator : public BearingEstimator {
+ public:
+  MusicEstimator(const ArrayGeometry& array, const EstimatorOptions& options);
+  std::optional<BearingEstimate> Estimate(const WindowView& w) override;
+  int last_num_sources() const { return last_sources_; }
+
+ private:
+  AzimuthSearch search_;
+  double threshold_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver_;
+  int last_sources_ = 0;
+};
+
+}  // namespace viwid::csi
