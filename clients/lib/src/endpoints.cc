@@ -1,0 +1,26 @@
+#include "viwid/client/endpoints.h"
+
+#include <stdexcept>
+
+#include "viwid/io/config.h"
+#include "viwid/io/paths.h"
+
+namespace viwid::client {
+namespace {
+
+Endpoints FromResolved(const io::ResolvedEndpoints& r) { return {r.input, r.publish, r.control}; }
+
+}  // namespace
+
+Endpoints DefaultEndpoints() {
+  return FromResolved(io::ResolveEndpoints(v1::EndpointConfig()));
+}
+
+Endpoints EndpointsFromConfigFile(const std::string& path) {
+  v1::DaemonConfig config;
+  std::string error;
+  if (!io::LoadDaemonConfig(path, &config, &error)) throw std::runtime_error(error);
+  return FromResolved(io::ResolveEndpoints(config.endpoints()));
+}
+
+}  // namespace viwid::client

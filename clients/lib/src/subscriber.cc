@@ -1,0 +1,94 @@
+#include "viwid/client/subscriber.h"
+
+#include <array>
+
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "socket_util.h"
+
+namespace viwid::client {
+
+std::vector<std::string> AllTopics() {
+  return {kTopicPose, kTopicMapToOdom, kTopicApMap, kTopicStatus, kTopicBearing};
+}
+
+namespace {
+
+// Parses the payload as the topic's message type. False: malformed.
+bool ParseByTopic(Published* out) {
+  auto parse = [out](auto message) {
+    if (!message.ParseFromString(out->payload)) return false;
+    out->value = std::move(message);
+    return true;
+  };
+  if (out->topic == kTopicPose) return parse(v1::PoseEstimate());
+  if (out->topic == kTopicMapToOdom) return parse(v1::MapToOdom());
+  if (out->topic == kTopicApMap) return parse(v1::ApMap());
+  if (out->topic == kTopicStatus) return parse(v1::Status());
+  if (out->topic == kTopicBearing) return parse(v1::Bearing());
+  out->value = std::monostate();  // a topic of a newer daemon: kept raw
+  return true;
+}
+
+}  // namespace
+
+class Subscriber::Impl {
+ public:
+  Impl(const std::string& endpoint, const std::vector<std::string>& topics,
+       const SubscriberOptions& options)
+      : context_(1), socket_(context_, zmq::socket_type::sub) {
+    detail::ConfigureSocket(socket_, options.socket);
+    socket_.set(zmq::sockopt::rcvhwm, options.receive_hwm);
+    for (const std::string& t : topics) socket_.set(zmq::sockopt::subscribe, t);
+    detail::Connect(socket_, endpoint);
+  }
+
+  std::optional<Published> Receive(int timeout_ms) {
+    // ZeroMQ subscriptions match by prefix ("pose" would also match a topic
+    // "poses"), so the topic frame is compared exactly below.
+    for (;;) {
+      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+      if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return std::nullopt;
+      std::vector<zmq::message_t> frames;
+      const auto n = zmq::recv_multipart(socket_, std::back_inserter(frames),
+                                         zmq::recv_flags::dontwait);
+      if (!n) continue;
+      if (frames.size() != 2) {
+        ++malformed_;
+        continue;
+      }
+      Published p;
+      p.topic = frames[0].to_string();
+      p.payload = frames[1].to_string();
+      if (!ParseByTopic(&p)) {
+        ++malformed_;
+        continue;
+      }
+      ++received_;
+      return p;
+    }
+  }
+
+  uint64_t received() const { return received_; }
+  uint64_t malformed() const { return malformed_; }
+
+ private:
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  uint64_t received_ = 0;
+  uint64_t malformed_ = 0;
+};
+
+Subscriber::Subscriber(const std::string& endpoint, const std::vector<std::string>& topics,
+                       const SubscriberOptions& options)
+    : impl_(std::make_unique<Impl>(endpoint, topics, options)) {}
+Subscriber::~Subscriber() = default;
+
+std::optional<Published> Subscriber::Receive(int timeout_ms) {
+  return impl_->Receive(timeout_ms);
+}
+uint64_t Subscriber::received() const { return impl_->received(); }
+uint64_t Subscriber::malformed() const { return impl_->malformed(); }
+
+}  // namespace viwid::client
