@@ -134,6 +134,9 @@ const char* PayloadKind(const v1::Envelope& msg);
 // Parses `size` bytes into *out. Returns kTooLarge (without parsing) when size
 // exceeds max_bytes, kParseError when the bytes are not an Envelope, kOk
 // otherwise. Does not validate the content: call ValidateEnvelope next.
+// Note: protobuf itself logs an ERROR line for every string field with
+// invalid UTF-8 it refuses; a daemon facing untrusted input should install a
+// rate-limited google::protobuf::SetLogHandler.
 Reason ParseEnvelope(const void* data, size_t size, size_t max_bytes, v1::Envelope* out);
 
 }  // namespace viwid::io
