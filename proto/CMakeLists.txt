@@ -58,7 +58,10 @@ set(VIWID_PYTHON_PROTO_DIR ${VIWID_PY_OUT} PARENT_SCOPE)
 # Shared helpers: recording reader/writer, input validators, configuration.
 add_library(viwid_io STATIC
   src/config.cc
+  src/map_file.cc
   src/paths.cc
+  src/recording_reader.cc
+  src/recording_writer.cc
   src/validate.cc
   src/validate_sensors.cc
   src/version.cc)
