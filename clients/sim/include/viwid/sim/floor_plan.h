@@ -54,6 +54,10 @@ struct FloorPlan {
   // kept (walls are vertical).
   std::vector<Eigen::Vector3d> ImageSources(const Eigen::Vector3d& source,
                                             const Eigen::Vector3d& receiver) const;
+  // The same for one wall (index into walls): false if that wall gives no
+  // specular reflection between source and receiver.
+  bool ImageSourceInWall(size_t wall, const Eigen::Vector3d& source,
+                         const Eigen::Vector3d& receiver, Eigen::Vector3d* image) const;
 };
 
 // Builds an office: corridors on a grid (centre lines corridor_offset_m from

@@ -117,10 +117,10 @@ struct ArraySpec {
 //   error = per-AP bias + AR(1) core + [bad stretch: slowly varying large offset]
 //           + [linear array: end-fire degradation, mirrored reports].
 // Good/bad is a semi-Markov process: good durations exponential, bad durations
-// log-normal (median, sigma of log) capped. A bad stretch's offset points
-// towards a reflection (image source of the AP in a wall) with probability
-// reflection_fraction, else it is a random log-normal magnitude; it then drifts
-// as an AR(1) and carries extra white noise.
+// log-normal (median, sigma of log) capped. A bad stretch's offset has a drawn
+// magnitude; with probability reflection_fraction it points towards a
+// reflection (image source of the AP in a wall) and follows it as the robot
+// moves; it also random-walks and carries extra white noise.
 struct BearingErrorSpec {
   double update_rate_min_hz = 11.0;  // per AP rate drawn uniformly in [min, max]
   double update_rate_max_hz = 14.0;
@@ -133,10 +133,19 @@ struct BearingErrorSpec {
   double bad_median_s = 0.0;         // bad-stretch duration: log-normal median
   double bad_log_sigma = 0.0;        //   and σ of its log
   double bad_max_s = 12.0;           //   capped
-  double bad_offset_median_rad = 0.0;   // random offset magnitude: log-normal median
-  double bad_offset_log_sigma = 0.0;    //   and σ of its log
-  double bad_offset_max_rad = 3.1;
-  double reflection_fraction = 0.0;  // share of bad stretches aimed at a reflection
+  // Offset magnitude of a stretch: log-normal (median, σ of log), or with
+  // probability wild_fraction uniform in [wild_min, wild_max] (a reflection
+  // from behind); random sign.
+  double bad_offset_median_rad = 0.0;
+  double bad_offset_log_sigma = 0.0;
+  double bad_wild_fraction = 0.0;
+  double bad_wild_min_rad = 1.57;
+  double bad_wild_max_rad = 3.14;
+  // Share of stretches that follow a reflection: the wall whose image
+  // direction is nearest the drawn magnitude gives the direction (and its
+  // evolution as the robot moves), scaled by β = magnitude / |image offset|
+  // clamped to [0.3, 1].
+  double reflection_fraction = 0.0;
   double bad_drift_rad_per_sqrt_s = 0.0;  // random-walk of the offset inside a stretch
   double bad_noise_rad = 0.0;        // extra white noise per update inside a stretch
   // Linear arrays only (angles of the front-folded true azimuth from broadside).
@@ -154,9 +163,9 @@ struct BearingErrorSpec {
 
 // RSSI = p0 − 10·n·log10(d) − walls·wall_loss − nlos_loss + shadowing + fading.
 struct RssiSpec {
-  double p0_dbm = -38.0;                // at 1 m
-  double path_loss_exponent = 2.2;
-  double wall_loss_db = 5.0;            // per interior wall crossed (2D)
+  double p0_dbm = -36.0;                // at 1 m
+  double path_loss_exponent = 2.0;
+  double wall_loss_db = 3.5;            // per interior wall crossed (2D)
   double shadowing_sigma_db = 4.0;      // spatially correlated field per AP
   double shadowing_length_m = 2.0;      // its correlation length
   double fading_sigma_db = 2.0;         // independent per bearing update
@@ -170,7 +179,7 @@ struct NlosSpec {
   double log_sigma = 0.7;
   double extra_loss_db = 8.0;          // RSSI drop during the stretch
   double bad_rate_factor = 4.0;        // bad stretches start this much more often
-  double wall_bad_rate_factor = 1.5;   // per wall crossed, multiplicative
+  double wall_bad_rate_factor = 1.25;  // per wall crossed, multiplicative
 };
 
 struct ScenarioConfig {
