@@ -43,9 +43,13 @@ struct EstimatorStats {
   uint64_t keyframes_marginalized = 0;
 };
 
+struct EstimatorTuning;  // tuning.h: internal tunables (tests, benchmarks)
+class Smoother;          // smoother.h: the engine (diagnostics for tests)
+
 class Estimator {
  public:
   explicit Estimator(const EstimatorOptions& options);
+  Estimator(const EstimatorOptions& options, const EstimatorTuning& tuning);
   ~Estimator();
   Estimator(const Estimator&) = delete;
   Estimator& operator=(const Estimator&) = delete;
@@ -70,6 +74,12 @@ class Estimator {
 
   EstimatorStats Stats() const;
   const EstimatorOptions& options() const;
+
+  // Runs one solve with up to max_iterations (no time budget): the batch
+  // reference calls it once after the last input.
+  void SolveFully(int max_iterations);
+  // The engine, for diagnostics in tests and benchmarks.
+  const Smoother& smoother() const;
 
  private:
   class Impl;

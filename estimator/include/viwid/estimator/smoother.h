@@ -1,0 +1,168 @@
+// The engine behind Estimator (estimator.h): window bookkeeping, problem
+// construction, solve, marginalization and AP life cycle. Exposed (beyond
+// the facade) so that tests can inspect the window, the prior and the
+// marginalization decisions.
+//
+// Life of a bearing: AddBearing → pending until odometry covers its time →
+// attached to the keyframe at or before its time with the odometry increment
+// to its time (k_T_array) → [AP buffering: kept for initialization | AP
+// active and mature: gated against the prediction] → in the problem as one
+// representative per AP per keyframe (circular medoid) → when its keyframe
+// is marginalized: into the prior (AP mature, inlier) or a fixed-pose ray
+// (AP immature or not yet initialized) or dropped (outlier).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+
+#include "viwid/estimator/ap_initializer.h"
+#include "viwid/estimator/estimator.h"
+#include "viwid/estimator/factors/fixed_ray_factor.h"
+#include "viwid/estimator/marginalization.h"
+#include "viwid/estimator/odometry_buffer.h"
+#include "viwid/estimator/pose.h"
+#include "viwid/estimator/tuning.h"
+
+namespace viwid::est {
+
+struct RawBearing {
+  int64_t t_ns = 0;
+  int ap = -1;
+  double azimuth_rad = 0.0;
+  double sigma_rad = 0.0;
+  bool ambiguous = false;
+  Eigen::Isometry3d k_T_array = Eigen::Isometry3d::Identity();  // keyframe body <- array at t
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+struct Keyframe {
+  int64_t id = 0;
+  int64_t t_ns = 0;
+  Eigen::Isometry3d odom_T_body = Eigen::Isometry3d::Identity();
+  PoseBlock x{};  // world <- body estimate
+  // Odometry factor from the previous keyframe (absent for the first one).
+  bool has_prev = false;
+  Eigen::Isometry3d prev_T_this = Eigen::Isometry3d::Identity();
+  Matrix6d sqrt_info = Matrix6d::Identity();
+  std::vector<RawBearing> bearings;  // all APs, arrival order
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+struct ApTrack {
+  std::string id;
+  int index = 0;
+  ApState state = ApState::kBuffering;
+  std::array<double, 3> x{};
+  double bias = 0.0;
+  bool mature = false;
+  // Persistent-map prior (dormant or loaded AP seen again): its information
+  // lives only here; the AP is not in the marginalization prior meanwhile.
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Matrix3d>> map_prior;
+  // Loose horizontal prior from initialization (σ m), 0 = none.
+  double init_prior_sigma_m = 0.0;
+  Eigen::Vector2d init_prior_xy = Eigen::Vector2d::Zero();
+  std::vector<FixedRay> fixed_rays;
+  RssiPeakTracker rssi;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 100.0;
+  double ray_sigma_m = 1e3;  // horizontal σ from the ray geometry (maturity)
+  uint64_t observations = 0;
+  int64_t first_seen_ns = 0;
+  int64_t last_seen_ns = 0;
+  int64_t initialized_ns = 0;
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+// What happened to one marginalized bearing (tests; tuning.log_marginalized_bearings).
+struct MarginalizedBearing {
+  int64_t t_ns = 0;
+  std::string ap_id;
+  double whitened_residual = 0.0;
+  double weight = 0.0;       // robust weight frozen into the prior (0: not in the prior)
+  bool fixed_ray = false;    // became a fixed-pose ray instead
+};
+
+class Smoother {
+ public:
+  Smoother(const EstimatorOptions& options, const EstimatorTuning& tuning);
+  ~Smoother();
+
+  PoseOutput AddOdometry(const OdometrySample& sample, InputResult* result);
+  InputResult AddBearing(const BearingMeasurement& bearing);
+
+  Eigen::Isometry3d MapToOdom() const { return map_T_odom_; }
+  PoseOutput CorrectedPose(const OdometrySample& sample) const;
+  std::vector<std::pair<int64_t, Eigen::Isometry3d>> WindowPoses() const;
+  std::vector<ApEstimate> ApMap() const;
+  void LoadApMap(const std::vector<ApEstimate>& aps);
+  void Reset(bool keep_map);
+  EstimatorStats Stats() const;
+  const EstimatorOptions& options() const { return options_; }
+  const EstimatorTuning& tuning() const { return tuning_; }
+
+  // Diagnostics.
+  const std::deque<Keyframe>& keyframes() const { return keyframes_; }
+  const MarginalPrior& prior() const { return prior_; }
+  const std::vector<ApTrack>& aps() const { return aps_; }
+  const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marg_log_; }
+  // Forces a solve now (batch references call it once at the end).
+  void Solve(int max_iterations = -1);
+
+ private:
+  struct Pending {
+    BearingMeasurement b;
+    int ap;
+  };
+  int FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject);
+  InputResult ProcessBearing(const BearingMeasurement& b, int ap);
+  void CreateKeyframe(const OdometrySample& s);
+  bool KeyframeDue(const OdometrySample& s) const;
+  void AfterKeyframe();
+  // Problem construction (smoother_problem.cc).
+  void BuildProblem(ceres::Problem* problem, bool for_covariance);
+  std::vector<const RawBearing*> Representatives(const Keyframe& kf, int ap) const;
+  double BearingSigma(const RawBearing& b) const;
+  Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
+  void UpdateMaturity();
+  // Marginalization (smoother_marginalize.cc).
+  void MarginalizeOldest();
+  void AddFixedRay(ApTrack* ap, const FixedRay& ray);
+  // APs (smoother_aps.cc).
+  void TryInitializeAps();
+  void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
+  void UpdateDormancy(int64_t now_ns);
+  void ComputeApCovariances() const;
+
+  EstimatorOptions options_;
+  EstimatorTuning tuning_;
+  std::unique_ptr<ceres::Manifold> pose_manifold_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+
+  OdometryBuffer odometry_;
+  std::deque<Keyframe> keyframes_;
+  std::deque<Pending> pending_;
+  int64_t next_keyframe_id_ = 0;
+  int64_t anchor_keyframe_id_ = -1;  // anchor factor active while this keyframe is in the window
+  Eigen::Isometry3d anchor_pose_ = Eigen::Isometry3d::Identity();
+  MarginalPrior prior_;
+  std::vector<ApTrack> aps_;
+  std::map<std::string, int> ap_index_;
+  std::vector<MarginalizedBearing> marg_log_;
+
+  Eigen::Isometry3d map_T_odom_ = Eigen::Isometry3d::Identity();
+  int64_t last_odometry_ns_ = 0;
+  int64_t last_bearing_ns_ = 0;
+  bool degraded_ = false;
+  EstimatorStats stats_;
+  mutable bool ap_cov_valid_ = false;
+};
+
+}  // namespace viwid::est

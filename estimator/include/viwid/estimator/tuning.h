@@ -1,0 +1,54 @@
+// Internal tunables of the smoother that the daemon's configuration does not
+// expose (the defaults are the measured choices, docs/estimator.md). Tests and
+// benchmarks set them to probe the design, e.g. the authors' configuration.
+#pragma once
+
+#include "viwid/estimator/ap_initializer.h"
+
+namespace viwid::est {
+
+struct EstimatorTuning {
+  // Gauge: the first pose's anchor (σ in m and rad). Not infinitely stiff so
+  // that the prior's eigen-threshold never confuses it with noise.
+  double anchor_sigma = 1e-3;
+  // AP maturity: an AP's bearings enter the marginalization prior only once
+  // its horizontal σ (from its ray geometry, σ inflated as below) is below
+  // this and it has this many observations; until then a marginalized
+  // keyframe's bearings to it become fixed-pose rays. 0 = mature at once
+  // (the authors' behaviour).
+  double maturity_sigma_m = 0.5;
+  int maturity_min_observations = 15;
+  // Bearings whose whitened residual exceeds this at marginalization time do
+  // not enter the prior at all (the others enter with frozen robust weights).
+  double prior_inlier_sigmas = 3.0;
+  // Gate at insertion: refuse a bearing to a mature AP when |residual| >
+  // gate_rad + gate_prediction_sigmas · σ_prediction (AP σ over range).
+  double gate_prediction_sigmas = 3.0;
+  // σ used for the ray-geometry information is bearing σ × this (successive
+  // thinned bearings are still correlated).
+  double ray_sigma_inflation = 1.5;
+  // Fixed-pose rays: pose uncertainty folded into σ, and the per-AP cap.
+  double fixed_ray_position_sigma_m = 0.15;
+  double fixed_ray_yaw_sigma_rad = 0.01;
+  int max_fixed_rays_per_ap = 48;
+  // Horizontal prior on a newly initialized AP: the RSSI-peak estimate's
+  // honest σ; triangulation adds none (its rays become factors themselves,
+  // a prior from them would count them twice). <0: no prior.
+  double rssi_init_sigma_m = 3.0;
+  // Prior σ on any new AP's x/y in addition (0 = none). The authors: 1 m.
+  double ap_xy_prior_sigma_m = 0.0;
+  // Per-AP constant azimuth bias as a parameter with this prior σ (0 = off).
+  double bias_prior_sigma_rad = 0.0;
+  // Solver: Ceres linear solver (dense Schur over the AP/pose structure is
+  // not used: the problems are small; see docs/estimator.md).
+  bool sparse_linear_solver = true;
+  // Triangulation and RSSI-peak parameters.
+  TriangulationOptions triangulation;
+  RssiPeakOptions rssi;
+  // Pending bearings waiting for odometry to cover their time, at most.
+  int max_pending_bearings = 4096;
+  // Keep a log of marginalized bearings (tests).
+  bool log_marginalized_bearings = false;
+};
+
+}  // namespace viwid::est

@@ -1,0 +1,286 @@
+// Smoother: input handling, keyframes, outputs. The problem, marginalization
+// and AP life cycle are in smoother_problem.cc, smoother_marginalize.cc and
+// smoother_aps.cc.
+#include "viwid/estimator/smoother.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+
+#include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/odometry_factor.h"
+
+namespace viwid::est {
+namespace {
+
+bool IsValidIsometry(const Eigen::Isometry3d& T) {
+  if (!T.matrix().allFinite()) return false;
+  const Eigen::Matrix3d R = T.linear();
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         std::abs(R.determinant() - 1.0) < 1e-6;
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double scale) {
+  switch (loss) {
+    case RobustLoss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustLoss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case RobustLoss::kTrivial:
+      break;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+Smoother::Smoother(const EstimatorOptions& options, const EstimatorTuning& tuning)
+    : options_(options),
+      tuning_(tuning),
+      pose_manifold_(MakePoseManifold()),
+      loss_(MakeLoss(options.loss, options.loss_scale)) {}
+
+Smoother::~Smoother() = default;
+
+bool Smoother::KeyframeDue(const OdometrySample& s) const {
+  const Keyframe& kf = keyframes_.back();
+  if (1e-9 * static_cast<double>(s.t_ns - kf.t_ns) >= options_.keyframe_interval_s) return true;
+  const Eigen::Isometry3d d = kf.odom_T_body.inverse() * s.odom_T_body;
+  if (d.translation().norm() >= options_.keyframe_translation_m) return true;
+  return Eigen::AngleAxisd(d.linear()).angle() >= options_.keyframe_rotation_rad;
+}
+
+void Smoother::CreateKeyframe(const OdometrySample& s) {
+  Keyframe kf;
+  kf.id = next_keyframe_id_++;
+  kf.t_ns = s.t_ns;
+  kf.odom_T_body = s.odom_T_body;
+  if (keyframes_.empty()) {
+    // Gauge: the world frame is the odometry frame at the first pose.
+    kf.x = ToPoseBlock(s.odom_T_body);
+    if (prior_.empty()) {
+      anchor_keyframe_id_ = kf.id;
+      anchor_pose_ = s.odom_T_body;
+    }
+  } else {
+    const Keyframe& prev = keyframes_.back();
+    std::optional<RelativeMotion> m = odometry_.Compose(prev.t_ns, s.t_ns, options_);
+    CHECK(m.has_value()) << "odometry buffer does not cover the keyframe interval";
+    kf.has_prev = true;
+    kf.prev_T_this = m->i_T_j;
+    kf.sqrt_info = SqrtInformation(m->covariance);
+    kf.x = ToPoseBlock(ToIsometry(prev.x) * m->i_T_j);
+  }
+  keyframes_.push_back(std::move(kf));
+}
+
+PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* result) {
+  InputResult res = InputResult::kAccepted;
+  if (!IsValidIsometry(sample.odom_T_body) ||
+      (sample.increment_covariance && !sample.increment_covariance->allFinite())) {
+    res = InputResult::kRejectedInvalid;
+  } else if (!odometry_.empty() && sample.t_ns <= last_odometry_ns_) {
+    res = InputResult::kRejectedOutOfOrder;
+  }
+  if (result != nullptr) *result = res;
+  if (res != InputResult::kAccepted) return CorrectedPose(sample);
+
+  odometry_.Add(sample);
+  last_odometry_ns_ = sample.t_ns;
+  if (keyframes_.empty()) {
+    CreateKeyframe(sample);
+    map_T_odom_ = ToIsometry(keyframes_.back().x) * keyframes_.back().odom_T_body.inverse();
+  }
+  // Bearings whose time is now covered by odometry.
+  while (!pending_.empty() && pending_.front().b.t_ns <= sample.t_ns) {
+    const Pending p = pending_.front();
+    pending_.pop_front();
+    ProcessBearing(p.b, p.ap);
+  }
+  if (KeyframeDue(sample)) {
+    CreateKeyframe(sample);
+    AfterKeyframe();
+  }
+  return CorrectedPose(sample);
+}
+
+void Smoother::AfterKeyframe() {
+  TryInitializeAps();
+  Solve();
+  UpdateMaturity();
+  if (!options_.batch) {
+    auto too_long = [&]() {
+      if (keyframes_.size() <= 2) return false;
+      const double span = 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_.front().t_ns);
+      return span > options_.window_s ||
+             (options_.max_keyframes > 0 && keyframes_.size() > options_.max_keyframes);
+    };
+    while (too_long()) MarginalizeOldest();
+    UpdateDormancy(keyframes_.back().t_ns);
+  }
+  const Keyframe& kf = keyframes_.back();
+  map_T_odom_ = ToIsometry(kf.x) * kf.odom_T_body.inverse();
+}
+
+int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {
+  auto it = ap_index_.find(id);
+  if (it != ap_index_.end()) return it->second;
+  if (aps_.size() >= options_.max_aps) {
+    *reject = InputResult::kRejectedTooManyAps;
+    return -1;
+  }
+  ApTrack ap;
+  ap.id = id;
+  ap.index = static_cast<int>(aps_.size());
+  ap.first_seen_ns = t_ns;
+  ap.last_seen_ns = t_ns;
+  aps_.push_back(std::move(ap));
+  ap_index_[id] = aps_.back().index;
+  return aps_.back().index;
+}
+
+InputResult Smoother::AddBearing(const BearingMeasurement& b) {
+  if (b.ap_id.empty() || b.ap_id.size() > 256 || !std::isfinite(b.azimuth_rad) ||
+      std::abs(b.azimuth_rad) > 4.0 * M_PI || !std::isfinite(b.sigma_rad) || b.sigma_rad < 0.0 ||
+      b.sigma_rad > M_PI || !std::isfinite(b.rssi_dbm)) {
+    return InputResult::kRejectedInvalid;
+  }
+  if (keyframes_.empty()) return InputResult::kRejectedNoOdometry;
+  if (b.t_ns < keyframes_.front().t_ns) {
+    return stats_.keyframes_marginalized == 0 && prior_.empty()
+               ? InputResult::kRejectedNoOdometry
+               : InputResult::kRejectedOutOfOrder;
+  }
+  InputResult reject = InputResult::kAccepted;
+  const int ap = FindOrCreateAp(b.ap_id, b.t_ns, &reject);
+  if (ap < 0) return reject;
+  BearingMeasurement m = b;
+  m.azimuth_rad = WrapAngle(b.azimuth_rad);
+  if (m.t_ns > last_odometry_ns_) {
+    if (static_cast<int>(pending_.size()) >= tuning_.max_pending_bearings) {
+      return InputResult::kRejectedNoOdometry;
+    }
+    pending_.push_back({m, ap});
+    return InputResult::kBuffered;
+  }
+  return ProcessBearing(m, ap);
+}
+
+InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) {
+  if (keyframes_.empty() || b.t_ns < keyframes_.front().t_ns) return InputResult::kRejectedOutOfOrder;
+  auto it = std::upper_bound(keyframes_.begin(), keyframes_.end(), b.t_ns,
+                             [](int64_t t, const Keyframe& k) { return t < k.t_ns; });
+  Keyframe& kf = *(it - 1);
+  const std::optional<Eigen::Isometry3d> odom_T_body = odometry_.PoseAt(b.t_ns);
+  if (!odom_T_body) return InputResult::kRejectedOutOfOrder;
+  RawBearing rb;
+  rb.t_ns = b.t_ns;
+  rb.ap = ap_index;
+  rb.azimuth_rad = b.azimuth_rad;
+  rb.sigma_rad = b.sigma_rad > 0.0 ? b.sigma_rad : options_.bearing_sigma_rad;
+  rb.ambiguous = b.front_back_ambiguous;
+  rb.k_T_array = kf.odom_T_body.inverse() * (*odom_T_body) * options_.body_T_array;
+
+  ApTrack& ap = aps_[ap_index];
+  ap.last_seen_ns = std::max(ap.last_seen_ns, b.t_ns);
+  const Eigen::Isometry3d world_T_array = ToIsometry(kf.x) * rb.k_T_array;
+  if (ap.state == ApState::kDormant) {
+    ap.state = ApState::kActive;  // back from the persistent map (map_prior set)
+  }
+  if (ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kRssiPeak &&
+      b.rssi_dbm != 0.0) {
+    const Eigen::Isometry3d world_T_body = ToIsometry(kf.x) * kf.odom_T_body.inverse() * (*odom_T_body);
+    const std::optional<Eigen::Vector3d> peak =
+        ap.rssi.Update(b.t_ns, b.rssi_dbm, world_T_body.translation(), tuning_.rssi);
+    if (peak) {
+      // The paper's ≤ 0.1 m perturbation, deterministic per AP.
+      const double a = 2.399963 * (ap.index + 1);
+      const Eigen::Vector2d xy = peak->head<2>() + 0.07 * Eigen::Vector2d(std::cos(a), std::sin(a));
+      InitializeAp(&ap, xy, tuning_.rssi_init_sigma_m, b.t_ns);
+    }
+  }
+  if (ap.state == ApState::kActive && ap.mature && options_.gate_rad < M_PI) {
+    const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
+    const double range =
+        std::max((x - world_T_array.translation()).head<2>().norm(), 0.3);
+    const double sigma_pred = std::min(ap.ray_sigma_m / range, 1.0);
+    const double r = BearingResidual(world_T_array, x, rb.azimuth_rad - ap.bias, rb.ambiguous);
+    if (std::abs(r) > options_.gate_rad + tuning_.gate_prediction_sigmas * sigma_pred) {
+      ++stats_.bearings_gated;
+      return InputResult::kRejectedGated;
+    }
+  }
+  ++ap.observations;
+  kf.bearings.push_back(rb);
+  if (ap.state == ApState::kBuffering) return InputResult::kBuffered;
+  ++stats_.bearings_accepted;
+  return InputResult::kAccepted;
+}
+
+PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
+  PoseOutput out;
+  out.t_ns = sample.t_ns;
+  out.map_T_odom = map_T_odom_;
+  out.map_T_body = map_T_odom_ * sample.odom_T_body;
+  out.initialized = !keyframes_.empty();
+  out.degraded = degraded_;
+  uint32_t active = 0;
+  for (const ApTrack& ap : aps_) active += ap.state == ApState::kActive ? 1 : 0;
+  out.num_aps = active;
+  out.wifi_corrected = active > 0;
+  return out;
+}
+
+std::vector<std::pair<int64_t, Eigen::Isometry3d>> Smoother::WindowPoses() const {
+  std::vector<std::pair<int64_t, Eigen::Isometry3d>> out;
+  out.reserve(keyframes_.size());
+  for (const Keyframe& kf : keyframes_) out.emplace_back(kf.t_ns, ToIsometry(kf.x));
+  return out;
+}
+
+EstimatorStats Smoother::Stats() const {
+  EstimatorStats s = stats_;
+  s.window_keyframes = static_cast<uint32_t>(keyframes_.size());
+  s.window_span_s =
+      keyframes_.empty() ? 0.0
+                         : 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_.front().t_ns);
+  s.num_aps = static_cast<uint32_t>(aps_.size());
+  s.num_aps_active = 0;
+  for (const ApTrack& ap : aps_) s.num_aps_active += ap.state == ApState::kActive ? 1 : 0;
+  s.prior_dimension = static_cast<uint32_t>(prior_.A.rows());
+  return s;
+}
+
+void Smoother::Reset(bool keep_map) {
+  if (keep_map) ComputeApCovariances();
+  keyframes_.clear();
+  pending_.clear();
+  odometry_.Clear();
+  prior_ = MarginalPrior();
+  anchor_keyframe_id_ = -1;
+  map_T_odom_ = Eigen::Isometry3d::Identity();
+  last_odometry_ns_ = 0;
+  degraded_ = false;
+  marg_log_.clear();
+  if (!keep_map) {
+    aps_.clear();
+    ap_index_.clear();
+  } else {
+    for (ApTrack& ap : aps_) {
+      if (ap.state == ApState::kBuffering) {
+        ap.rssi.Reset();
+        ap.fixed_rays.clear();
+        ap.observations = 0;
+        continue;
+      }
+      ap.state = ApState::kDormant;
+      ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), ap.covariance);
+      ap.fixed_rays.clear();
+      ap.init_prior_sigma_m = 0.0;
+    }
+  }
+  ap_cov_valid_ = false;
+}
+
+}  // namespace viwid::est

@@ -1,0 +1,219 @@
+// Smoother: AP initialization, dormancy (the persistent map) and AP output.
+//
+// Dormancy and double counting: an AP unseen for ap_dormant_after_s leaves
+// the window. Its unary factors (height prior, initialization prior, map
+// prior, fixed rays) and the marginalization prior are linearized together;
+// the AP's marginal (mean, covariance) becomes its persistent-map entry and
+// the AP is eliminated from the window prior (Schur complement). From then on
+// the AP's own information lives only in the map entry: the unary factors are
+// gone and the window prior no longer has an AP block. When the AP is seen
+// again it re-enters with the map entry as its only prior. What is lost is
+// the correlation between the AP and the poses at the time it left (the
+// window prior keeps what the AP told those poses); the re-entering prior is
+// the AP's exact marginal, not a second copy of the same bearings.
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <ceres/covariance.h>
+#include <glog/logging.h>
+
+#include "viwid/estimator/factors/fixed_ray_factor.h"
+#include "viwid/estimator/factors/marginal_prior_factor.h"
+#include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/smoother.h"
+
+namespace viwid::est {
+
+void Smoother::InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m,
+                            int64_t t_ns) {
+  ap->x = {xy.x(), xy.y(), options_.ap_height_m};
+  ap->state = ApState::kActive;
+  ap->initialized_ns = t_ns;
+  ap->mature = tuning_.maturity_sigma_m <= 0.0;
+  ap->init_prior_xy = xy;
+  ap->init_prior_sigma_m = tuning_.ap_xy_prior_sigma_m > 0.0 ? tuning_.ap_xy_prior_sigma_m
+                                                             : std::max(prior_sigma_m, 0.0);
+  const double s = ap->init_prior_sigma_m > 0.0 ? ap->init_prior_sigma_m : 5.0;
+  ap->covariance = Eigen::Vector3d(s * s, s * s, std::pow(options_.ap_height_sigma_m, 2)).asDiagonal();
+  ap->ray_sigma_m = s;
+  ap_cov_valid_ = false;
+}
+
+void Smoother::TryInitializeAps() {
+  if (options_.ap_init != ApInitMethod::kTriangulation) return;
+  for (ApTrack& ap : aps_) {
+    if (ap.state != ApState::kBuffering) continue;
+    std::vector<Ray2> rays;
+    auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous) {
+      Ray2 r;
+      r.origin = wa.translation().head<2>();
+      const double yaw = Yaw(wa.linear());
+      r.azimuth_rad = WrapAngle(yaw + z);
+      r.mirror_azimuth_rad = WrapAngle(yaw + M_PI - z);
+      r.ambiguous = ambiguous;
+      rays.push_back(r);
+    };
+    for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous);
+    for (const Keyframe& kf : keyframes_) {
+      for (const RawBearing* b : Representatives(kf, ap.index)) {
+        add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous);
+      }
+    }
+    if (static_cast<int>(rays.size()) < tuning_.triangulation.min_rays) continue;
+    TriangulationOptions topt = tuning_.triangulation;
+    topt.sigma_rad = options_.bearing_sigma_rad;
+    topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
+    const std::optional<TriangulationResult> res = TriangulateRays(rays, topt);
+    if (!res) continue;
+    InitializeAp(&ap, res->position, -1.0, keyframes_.back().t_ns);
+  }
+}
+
+void Smoother::UpdateDormancy(int64_t now_ns) {
+  const int64_t dormant_ns = static_cast<int64_t>(options_.ap_dormant_after_s * 1e9);
+  for (ApTrack& ap : aps_) {
+    if (ap.state != ApState::kActive || now_ns - ap.last_seen_ns < dormant_ns) continue;
+    bool in_window = false;
+    for (const Keyframe& kf : keyframes_) {
+      for (const RawBearing& b : kf.bearings) in_window = in_window || b.ap == ap.index;
+    }
+    if (in_window) continue;
+
+    // The AP's unary factors plus the window prior, linearized together.
+    std::vector<std::unique_ptr<ceres::CostFunction>> owned;
+    std::vector<LinearizedFactor> factors;
+    const BlockRef ap_block{{BlockKind::kAp, ap.index}, BlockType::kEuclidean, 3, ap.x.data()};
+    auto add = [&](ceres::CostFunction* c, const ceres::LossFunction* loss,
+                   std::vector<BlockRef> blocks) {
+      owned.emplace_back(c);
+      factors.push_back({c, loss, std::move(blocks)});
+    };
+    Eigen::Matrix3d Sz = Eigen::Matrix3d::Zero();
+    Sz(2, 2) = 1.0 / options_.ap_height_sigma_m;
+    add(PositionPriorFactor::Create(Eigen::Vector3d(0, 0, options_.ap_height_m), Sz), nullptr,
+        {ap_block});
+    if (ap.init_prior_sigma_m > 0.0) {
+      Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+      S(0, 0) = S(1, 1) = 1.0 / ap.init_prior_sigma_m;
+      add(PositionPriorFactor::Create(Eigen::Vector3d(ap.init_prior_xy.x(), ap.init_prior_xy.y(), 0), S),
+          nullptr, {ap_block});
+    }
+    if (ap.map_prior) {
+      add(PositionPriorFactor::Create(ap.map_prior->first,
+                                      PositionPriorFactor::SqrtInformation(ap.map_prior->second)),
+          nullptr, {ap_block});
+    }
+    for (const FixedRay& r : ap.fixed_rays) add(FixedRayFactor::Create(r), loss_.get(), {ap_block});
+    const int idx = prior_.Find(ap_block.key);
+    std::vector<BlockKey> others;
+    if (idx >= 0) {
+      std::vector<BlockRef> blocks;
+      for (const BlockKey& key : prior_.keys) {
+        if (key.kind == BlockKind::kPose) {
+          auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+                                 [&](const Keyframe& k) { return k.id == key.id; });
+          blocks.push_back({key, BlockType::kPose, 7, it->x.data()});
+        } else if (key.kind == BlockKind::kAp) {
+          blocks.push_back({key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()});
+        } else {
+          blocks.push_back({key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias});
+        }
+        if (key != ap_block.key) others.push_back(key);
+      }
+      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, blocks);
+    }
+    // The AP's marginal: eliminate everything else.
+    MarginalizationResult marginal = Marginalize(factors, others);
+    Eigen::Matrix3d cov = ap.covariance;
+    if (marginal.ok && marginal.prior.A.rows() > 0) {
+      cov = MarginalCovariance(marginal.prior.Information(), 0, 3);
+    }
+    if (idx >= 0) {
+      // The window prior without the AP (only the prior's own information is
+      // kept there; the unary factors go to the map entry alone).
+      std::vector<LinearizedFactor> prior_only(factors.end() - 1, factors.end());
+      MarginalizationResult without = Marginalize(prior_only, {ap_block.key});
+      if (without.ok) prior_ = std::move(without.prior);
+    }
+    ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), cov);
+    ap.covariance = cov;
+    ap.fixed_rays.clear();
+    ap.init_prior_sigma_m = 0.0;
+    ap.state = ApState::kDormant;
+    ap_cov_valid_ = false;
+  }
+}
+
+void Smoother::ComputeApCovariances() const {
+  if (ap_cov_valid_ || keyframes_.empty()) return;
+  ap_cov_valid_ = true;
+  // ceres::Covariance only evaluates the problem; the const_cast lets it see
+  // the parameter memory, nothing is modified.
+  Smoother* self = const_cast<Smoother*>(this);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  self->BuildProblem(&problem, true);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (const ApTrack& ap : aps_) {
+    if (ap.state == ApState::kActive) blocks.emplace_back(ap.x.data(), ap.x.data());
+  }
+  if (blocks.empty()) return;
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance covariance(co);
+  if (!covariance.Compute(blocks, &problem)) return;
+  for (ApTrack& ap : self->aps_) {
+    if (ap.state != ApState::kActive) continue;
+    double c[9];
+    if (covariance.GetCovarianceBlock(ap.x.data(), ap.x.data(), c)) {
+      ap.covariance = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c);
+    }
+  }
+}
+
+std::vector<ApEstimate> Smoother::ApMap() const {
+  ComputeApCovariances();
+  std::vector<ApEstimate> out;
+  out.reserve(aps_.size());
+  for (const ApTrack& ap : aps_) {
+    ApEstimate e;
+    e.ap_id = ap.id;
+    e.position = Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]);
+    e.covariance = ap.covariance;
+    e.observations = ap.observations;
+    e.first_seen_ns = ap.first_seen_ns;
+    e.last_seen_ns = ap.last_seen_ns;
+    e.state = ap.state;
+    out.push_back(e);
+  }
+  return out;
+}
+
+void Smoother::LoadApMap(const std::vector<ApEstimate>& aps) {
+  for (const ApEstimate& e : aps) {
+    if (e.ap_id.empty() || !e.position.allFinite() || !e.covariance.allFinite()) continue;
+    InputResult reject = InputResult::kAccepted;
+    const int idx = FindOrCreateAp(e.ap_id, e.first_seen_ns, &reject);
+    if (idx < 0) continue;
+    ApTrack& ap = aps_[idx];
+    if (ap.state == ApState::kActive) continue;  // the live estimate wins
+    ap.x = {e.position.x(), e.position.y(), e.position.z()};
+    ap.covariance = 0.5 * (e.covariance + e.covariance.transpose());
+    ap.map_prior = std::make_pair(e.position, ap.covariance);
+    ap.state = ApState::kDormant;
+    ap.observations = e.observations;
+    ap.first_seen_ns = e.first_seen_ns;
+    ap.last_seen_ns = e.last_seen_ns;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(ap.covariance.topLeftCorner<2, 2>());
+    ap.ray_sigma_m = std::sqrt(std::max(es.eigenvalues()[1], 0.0));
+    ap.mature = tuning_.maturity_sigma_m <= 0.0 || ap.ray_sigma_m <= tuning_.maturity_sigma_m;
+  }
+  ap_cov_valid_ = false;
+}
+
+}  // namespace viwid::est

@@ -1,0 +1,170 @@
+// Smoother: marginalization of the oldest keyframe.
+//
+// Every factor touching the oldest pose k0 is linearized at the current
+// estimate and k0 is eliminated (marginalization.h): the previous prior, the
+// anchor (while k0 is the anchored first pose — so the gauge is carried in
+// the prior), the odometry factor k0→k1, and k0's bearings to MATURE APs
+// whose whitened residual is within prior_inlier_sigmas (robust weights
+// frozen). k0's bearings to immature or uninitialized APs become fixed-pose
+// rays of that AP instead (fixed_ray_factor.h), so an AP estimate that is
+// still poor is never frozen into the prior; outliers to mature APs are
+// dropped. Each bearing thus ends in exactly one place.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glog/logging.h>
+
+#include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/marginal_prior_factor.h"
+#include "viwid/estimator/factors/odometry_factor.h"
+#include "viwid/estimator/factors/pose_prior_factor.h"
+#include "viwid/estimator/smoother.h"
+
+namespace viwid::est {
+
+void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
+  ap->fixed_rays.push_back(ray);
+  const int cap = std::max(tuning_.max_fixed_rays_per_ap, 2);
+  while (static_cast<int>(ap->fixed_rays.size()) > cap) {
+    // Keep the set spatially spread: drop the ray whose origin is closest to
+    // another one (the older of the pair).
+    double best = std::numeric_limits<double>::infinity();
+    size_t drop = 0;
+    const auto& rays = ap->fixed_rays;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      for (size_t j = i + 1; j < rays.size(); ++j) {
+        const double d =
+            (rays[i].world_T_array.translation() - rays[j].world_T_array.translation()).head<2>().norm();
+        if (d < best) {
+          best = d;
+          drop = rays[i].t_ns <= rays[j].t_ns ? i : j;
+        }
+      }
+    }
+    ap->fixed_rays.erase(ap->fixed_rays.begin() + static_cast<long>(drop));
+  }
+}
+
+void Smoother::MarginalizeOldest() {
+  Keyframe& k0 = keyframes_[0];
+  Keyframe& k1 = keyframes_[1];
+  std::vector<std::unique_ptr<ceres::CostFunction>> owned;
+  std::vector<LinearizedFactor> factors;
+  auto pose_ref = [](Keyframe& kf) {
+    return BlockRef{{BlockKind::kPose, kf.id}, BlockType::kPose, 7, kf.x.data()};
+  };
+  auto ap_ref = [](ApTrack& ap) {
+    return BlockRef{{BlockKind::kAp, ap.index}, BlockType::kEuclidean, 3, ap.x.data()};
+  };
+  auto bias_ref = [](ApTrack& ap) {
+    return BlockRef{{BlockKind::kBias, ap.index}, BlockType::kEuclidean, 1, &ap.bias};
+  };
+  auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
+                 std::vector<BlockRef> blocks) {
+    owned.emplace_back(cost);
+    factors.push_back({cost, loss, std::move(blocks)});
+  };
+
+  if (!prior_.empty()) {
+    std::vector<BlockRef> blocks;
+    for (size_t i = 0; i < prior_.keys.size(); ++i) {
+      const BlockKey& key = prior_.keys[i];
+      if (key.kind == BlockKind::kPose) {
+        auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+                               [&](const Keyframe& k) { return k.id == key.id; });
+        CHECK(it != keyframes_.end());
+        blocks.push_back(pose_ref(*it));
+      } else if (key.kind == BlockKind::kAp) {
+        blocks.push_back(ap_ref(aps_.at(key.id)));
+      } else {
+        blocks.push_back(bias_ref(aps_.at(key.id)));
+      }
+    }
+    if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, blocks);
+  }
+  if (anchor_keyframe_id_ == k0.id) {
+    add(PosePriorFactor::Create(anchor_pose_, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
+        {pose_ref(k0)});
+  }
+  add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
+  const size_t first_bearing = factors.size();
+
+  const bool with_bias = tuning_.bias_prior_sigma_rad > 0.0;
+  std::vector<MarginalizedBearing> log;
+  for (ApTrack& ap : aps_) {
+    for (const RawBearing* b : Representatives(k0, ap.index)) {
+      const Eigen::Isometry3d wa = WorldTArray(k0, *b);
+      MarginalizedBearing entry;
+      entry.t_ns = b->t_ns;
+      entry.ap_id = ap.id;
+      const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
+      const double range = (x - wa.translation()).head<2>().norm();
+      if (ap.state == ApState::kActive && ap.mature) {
+        if (range < 0.2) continue;
+        const double r = BearingResidual(wa, x, b->azimuth_rad - ap.bias, b->ambiguous);
+        entry.whitened_residual = r / BearingSigma(*b);
+        if (std::abs(entry.whitened_residual) > tuning_.prior_inlier_sigmas) {
+          log.push_back(entry);  // outlier: dropped, weight 0
+          continue;
+        }
+        BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b), b->ambiguous};
+        if (with_bias) {
+          add(BearingFactor::CreateWithBias(c), loss_.get(), {pose_ref(k0), ap_ref(ap), bias_ref(ap)});
+        } else {
+          add(BearingFactor::Create(c), loss_.get(), {pose_ref(k0), ap_ref(ap)});
+        }
+        log.push_back(entry);
+      } else {
+        // Immature or not yet initialized: the pose's last estimate becomes fixed.
+        FixedRay ray;
+        ray.t_ns = b->t_ns;
+        ray.world_T_array = wa;
+        ray.azimuth_rad = b->azimuth_rad;
+        const double rho = ap.state == ApState::kActive ? std::max(range, 1.0) : 3.0;
+        ray.sigma_rad = std::sqrt(std::pow(BearingSigma(*b), 2) +
+                                  std::pow(tuning_.fixed_ray_yaw_sigma_rad, 2) +
+                                  std::pow(tuning_.fixed_ray_position_sigma_m / rho, 2));
+        ray.ambiguous = b->ambiguous;
+        AddFixedRay(&ap, ray);
+        entry.fixed_ray = true;
+        log.push_back(entry);
+      }
+    }
+  }
+
+  MarginalizationResult res = Marginalize(factors, {BlockKey{BlockKind::kPose, k0.id}});
+  if (!res.ok) {
+    // Retry without the bearings (a non-finite bearing Jacobian); the gauge
+    // and the odometry chain must survive.
+    factors.resize(first_bearing);
+    log.clear();
+    res = Marginalize(factors, {BlockKey{BlockKind::kPose, k0.id}});
+    ++stats_.solve_failures;
+  }
+  if (res.ok) {
+    prior_ = std::move(res.prior);
+    // Weights of the bearings that entered the prior, in factor order.
+    size_t w = first_bearing;
+    for (MarginalizedBearing& e : log) {
+      if (!e.fixed_ray && std::abs(e.whitened_residual) <= tuning_.prior_inlier_sigmas) {
+        e.weight = w < res.factor_weights.size() ? res.factor_weights[w] : 0.0;
+        ++w;
+      }
+    }
+  } else {
+    LOG(WARNING) << "marginalization failed; re-anchoring at the next pose";
+    prior_ = MarginalPrior();
+    anchor_keyframe_id_ = k1.id;
+    anchor_pose_ = ToIsometry(k1.x);
+  }
+  if (anchor_keyframe_id_ == k0.id) anchor_keyframe_id_ = -1;  // carried in the prior now
+  if (tuning_.log_marginalized_bearings) {
+    marg_log_.insert(marg_log_.end(), log.begin(), log.end());
+  }
+  keyframes_.pop_front();
+  odometry_.TrimBefore(keyframes_.front().t_ns);
+  ++stats_.keyframes_marginalized;
+}
+
+}  // namespace viwid::est
