@@ -46,16 +46,36 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 
 void SetDefault(Message* msg, const Reflection* r, const FieldDescriptor* f) {
   switch (f->cpp_type()) {
-    case FieldDescriptor::CPPTYPE_INT32: r->SetInt32(msg, f, f->default_value_int32()); break;
-    case FieldDescriptor::CPPTYPE_INT64: r->SetInt64(msg, f, f->default_value_int64()); break;
-    case FieldDescriptor::CPPTYPE_UINT32: r->SetUInt32(msg, f, f->default_value_uint32()); break;
-    case FieldDescriptor::CPPTYPE_UINT64: r->SetUInt64(msg, f, f->default_value_uint64()); break;
-    case FieldDescriptor::CPPTYPE_DOUBLE: r->SetDouble(msg, f, f->default_value_double()); break;
-    case FieldDescriptor::CPPTYPE_FLOAT: r->SetFloat(msg, f, f->default_value_float()); break;
-    case FieldDescriptor::CPPTYPE_BOOL: r->SetBool(msg, f, f->default_value_bool()); break;
-    case FieldDescriptor::CPPTYPE_ENUM: r->SetEnum(msg, f, f->default_value_enum()); break;
-    case FieldDescriptor::CPPTYPE_STRING: r->SetString(msg, f, f->default_value_string()); break;
-    case FieldDescriptor::CPPTYPE_MESSAGE: FillDefaults(r->MutableMessage(msg, f)); break;
+    case FieldDescriptor::CPPTYPE_INT32:
+      r->SetInt32(msg, f, f->default_value_int32());
+      break;
+    case FieldDescriptor::CPPTYPE_INT64:
+      r->SetInt64(msg, f, f->default_value_int64());
+      break;
+    case FieldDescriptor::CPPTYPE_UINT32:
+      r->SetUInt32(msg, f, f->default_value_uint32());
+      break;
+    case FieldDescriptor::CPPTYPE_UINT64:
+      r->SetUInt64(msg, f, f->default_value_uint64());
+      break;
+    case FieldDescriptor::CPPTYPE_DOUBLE:
+      r->SetDouble(msg, f, f->default_value_double());
+      break;
+    case FieldDescriptor::CPPTYPE_FLOAT:
+      r->SetFloat(msg, f, f->default_value_float());
+      break;
+    case FieldDescriptor::CPPTYPE_BOOL:
+      r->SetBool(msg, f, f->default_value_bool());
+      break;
+    case FieldDescriptor::CPPTYPE_ENUM:
+      r->SetEnum(msg, f, f->default_value_enum());
+      break;
+    case FieldDescriptor::CPPTYPE_STRING:
+      r->SetString(msg, f, f->default_value_string());
+      break;
+    case FieldDescriptor::CPPTYPE_MESSAGE:
+      FillDefaults(r->MutableMessage(msg, f));
+      break;
   }
 }
 
@@ -101,7 +121,8 @@ void CheckEndpoints(const v1::EndpointConfig& e, Checker* c) {
 
 void CheckArray(const v1::ArrayConfig& a, Checker* c) {
   switch (a.layout()) {
-    case v1::ArrayConfig::SQUARE_19MM: break;
+    case v1::ArrayConfig::SQUARE_19MM:
+      break;
     case v1::ArrayConfig::LINEAR:
       c->AtLeast("array.num_antennas", a.num_antennas(), 2);
       if (a.num_antennas() > 16) c->Fail("array.num_antennas", "must be <= 16");
@@ -113,7 +134,8 @@ void CheckArray(const v1::ArrayConfig& a, Checker* c) {
       }
       for (double v : a.antenna_xy()) c->Finite("array.antenna_xy", v);
       break;
-    default: c->Fail("array.layout", "must be SQUARE_19MM, LINEAR or CUSTOM");
+    default:
+      c->Fail("array.layout", "must be SQUARE_19MM, LINEAR or CUSTOM");
   }
   for (double v : {a.mount_x_m(), a.mount_y_m(), a.mount_z_m(), a.mount_roll_rad(),
                    a.mount_pitch_rad(), a.mount_yaw_rad()}) {
@@ -231,8 +253,8 @@ bool LoadDaemonConfig(const std::string& path, v1::DaemonConfig* out, std::strin
   while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
     text.append(buf, static_cast<size_t>(in.gcount()));
     if (text.size() > kMaxConfigBytes) {
-      *error = "config file " + path + " is larger than " + std::to_string(kMaxConfigBytes) +
-               " bytes";
+      *error =
+          "config file " + path + " is larger than " + std::to_string(kMaxConfigBytes) + " bytes";
       return false;
     }
   }

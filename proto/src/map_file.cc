@@ -123,8 +123,7 @@ bool DecodeMapFile(std::string_view bytes, v1::MapFile* out, std::string* error)
   const uint64_t version = GetLe(bytes, 8, 4);
   if (version != kMapFileVersion) {
     *error = "map file format version " + std::to_string(version) +
-             " is not supported (this build reads version " + std::to_string(kMapFileVersion) +
-             ")";
+             " is not supported (this build reads version " + std::to_string(kMapFileVersion) + ")";
     return false;
   }
   const uint64_t crc = GetLe(bytes, 12, 4);
@@ -146,8 +145,8 @@ bool DecodeMapFile(std::string_view bytes, v1::MapFile* out, std::string* error)
     return false;
   }
   if (parsed.format_version() != kMapFileVersion) {
-    *error = "MapFile.format_version " + std::to_string(parsed.format_version()) +
-             " is not supported";
+    *error =
+        "MapFile.format_version " + std::to_string(parsed.format_version()) + " is not supported";
     return false;
   }
   if (!CheckMap(parsed.map(), error)) return false;
@@ -222,8 +221,8 @@ bool ReadMapFile(const std::string& path, v1::MapFile* out, std::string* error) 
     return false;
   }
   if (!S_ISREG(st.st_mode) || static_cast<uint64_t>(st.st_size) > kMaxMapFileBytes) {
-    *error = path + ": not a regular file of at most " + std::to_string(kMaxMapFileBytes) +
-             " bytes";
+    *error =
+        path + ": not a regular file of at most " + std::to_string(kMaxMapFileBytes) + " bytes";
     ::close(fd);
     return false;
   }

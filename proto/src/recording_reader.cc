@@ -127,8 +127,10 @@ bool RecordingReader::Start() {
   FrameInfo f;
   const std::string not_ours = name_ + " is not a viwid recording: ";
   switch (ReadFrame(limits_.max_header_bytes, &buffer_, &f)) {
-    case Frame::kOk: break;
-    case Frame::kEnd: return Fail(RecordingErrorKind::kBadHeader, 0, not_ours + "the file is empty");
+    case Frame::kOk:
+      break;
+    case Frame::kEnd:
+      return Fail(RecordingErrorKind::kBadHeader, 0, not_ours + "the file is empty");
     case Frame::kTruncated:
       return Fail(RecordingErrorKind::kTruncated, 0,
                   "truncated at byte " + std::to_string(f.end) + ": the header of " + name_ +
@@ -140,8 +142,8 @@ bool RecordingReader::Start() {
                   not_ours + "header length " + std::to_string(f.declared) + " exceeds " +
                       std::to_string(limits_.max_header_bytes));
     case Frame::kIo:
-      return Fail(RecordingErrorKind::kIo, 0, "read error in " + name_ + ": " +
-                                                  std::strerror(file_ ? file_->GetErrno() : EIO));
+      return Fail(RecordingErrorKind::kIo, 0,
+                  "read error in " + name_ + ": " + std::strerror(file_ ? file_->GetErrno() : EIO));
   }
   if (!header_.ParseFromString(buffer_)) {
     header_.Clear();
@@ -167,8 +169,11 @@ bool RecordingReader::Next(v1::Envelope* out) {
   FrameInfo f;
   const uint64_t k = records_;
   switch (ReadFrame(limits_.max_record_bytes, &buffer_, &f)) {
-    case Frame::kOk: break;
-    case Frame::kEnd: done_ = true; return false;
+    case Frame::kOk:
+      break;
+    case Frame::kEnd:
+      done_ = true;
+      return false;
     case Frame::kTruncated: {
       std::string what = "truncated at byte " + std::to_string(f.end) + ": " +
                          RecordAt(k, f.start) + " is incomplete";
@@ -183,8 +188,7 @@ bool RecordingReader::Next(v1::Envelope* out) {
     case Frame::kTooLarge:
       return Fail(RecordingErrorKind::kTooLarge, f.start,
                   RecordAt(k, f.start) + " declares " + std::to_string(f.declared) +
-                      " bytes, more than the limit of " +
-                      std::to_string(limits_.max_record_bytes));
+                      " bytes, more than the limit of " + std::to_string(limits_.max_record_bytes));
     case Frame::kIo:
       return Fail(RecordingErrorKind::kIo, f.start,
                   "read error in " + name_ + At(f.end) + ": " +

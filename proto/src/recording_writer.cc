@@ -81,8 +81,7 @@ bool RecordingWriter::Start(std::ostream* out, const std::string& name,
   return true;
 }
 
-bool RecordingWriter::WriteDelimited(const google::protobuf::MessageLite& msg,
-                                     std::string* error) {
+bool RecordingWriter::WriteDelimited(const google::protobuf::MessageLite& msg, std::string* error) {
   if (out_ == nullptr) {
     *error = "recording writer is not open";
     return false;

@@ -1,32 +1,51 @@
 // Reason names, table sizes, identifiers, and the envelope-level checks.
 // The per-sensor validators are in validate_sensors.cc.
-#include <climits>
-
 #include "viwid/io/validate.h"
+
+#include <climits>
 
 namespace viwid::io {
 
 const char* ToString(Reason reason) {
   switch (reason) {
-    case Reason::kOk: return "ok";
-    case Reason::kParseError: return "parse_error";
-    case Reason::kTooLarge: return "too_large";
-    case Reason::kMissingField: return "missing_field";
-    case Reason::kOutputPayload: return "output_payload";
-    case Reason::kNonFinite: return "non_finite";
-    case Reason::kNonUnitQuaternion: return "non_unit_quaternion";
-    case Reason::kBadDimensions: return "bad_dimensions";
-    case Reason::kEmptyCsi: return "empty_csi";
-    case Reason::kAllZeroCsi: return "all_zero_csi";
-    case Reason::kUnknownBandwidth: return "unknown_bandwidth";
-    case Reason::kUnknownSubcarrierTable: return "unknown_subcarrier_table";
-    case Reason::kBandwidthMismatch: return "bandwidth_mismatch";
-    case Reason::kBadSubcarrierIndices: return "bad_subcarrier_indices";
-    case Reason::kBadIdentifier: return "bad_identifier";
-    case Reason::kBadTimestamp: return "bad_timestamp";
-    case Reason::kUnknownEnum: return "unknown_enum";
-    case Reason::kBadCovariance: return "bad_covariance";
-    case Reason::kOutOfRange: return "out_of_range";
+    case Reason::kOk:
+      return "ok";
+    case Reason::kParseError:
+      return "parse_error";
+    case Reason::kTooLarge:
+      return "too_large";
+    case Reason::kMissingField:
+      return "missing_field";
+    case Reason::kOutputPayload:
+      return "output_payload";
+    case Reason::kNonFinite:
+      return "non_finite";
+    case Reason::kNonUnitQuaternion:
+      return "non_unit_quaternion";
+    case Reason::kBadDimensions:
+      return "bad_dimensions";
+    case Reason::kEmptyCsi:
+      return "empty_csi";
+    case Reason::kAllZeroCsi:
+      return "all_zero_csi";
+    case Reason::kUnknownBandwidth:
+      return "unknown_bandwidth";
+    case Reason::kUnknownSubcarrierTable:
+      return "unknown_subcarrier_table";
+    case Reason::kBandwidthMismatch:
+      return "bandwidth_mismatch";
+    case Reason::kBadSubcarrierIndices:
+      return "bad_subcarrier_indices";
+    case Reason::kBadIdentifier:
+      return "bad_identifier";
+    case Reason::kBadTimestamp:
+      return "bad_timestamp";
+    case Reason::kUnknownEnum:
+      return "unknown_enum";
+    case Reason::kBadCovariance:
+      return "bad_covariance";
+    case Reason::kOutOfRange:
+      return "out_of_range";
   }
   // Only reachable through a cast of an out-of-range integer.
   return "unknown_reason";
@@ -34,10 +53,14 @@ const char* ToString(Reason reason) {
 
 uint32_t FftSize(v1::Bandwidth bandwidth) {
   switch (bandwidth) {
-    case v1::BANDWIDTH_20MHZ: return 64;
-    case v1::BANDWIDTH_40MHZ: return 128;
-    case v1::BANDWIDTH_80MHZ: return 256;
-    default: return 0;
+    case v1::BANDWIDTH_20MHZ:
+      return 64;
+    case v1::BANDWIDTH_40MHZ:
+      return 128;
+    case v1::BANDWIDTH_80MHZ:
+      return 256;
+    default:
+      return 0;
   }
 }
 
@@ -70,26 +93,38 @@ bool IsValidIdentifier(std::string_view id, size_t max_chars) {
 
 Validation ValidateEnvelope(const v1::Envelope& msg, const ValidationLimits& limits) {
   switch (msg.payload_case()) {
-    case v1::Envelope::kCsi: return ValidateCsiPacket(msg.csi(), limits);
-    case v1::Envelope::kBearing: return ValidateBearing(msg.bearing(), limits);
-    case v1::Envelope::kOdometry: return ValidateOdometry(msg.odometry(), limits);
+    case v1::Envelope::kCsi:
+      return ValidateCsiPacket(msg.csi(), limits);
+    case v1::Envelope::kBearing:
+      return ValidateBearing(msg.bearing(), limits);
+    case v1::Envelope::kOdometry:
+      return ValidateOdometry(msg.odometry(), limits);
     case v1::Envelope::kPose:
     case v1::Envelope::kMapToOdom:
-    case v1::Envelope::kApMap: return {Reason::kOutputPayload, "payload"};
-    case v1::Envelope::PAYLOAD_NOT_SET: break;
+    case v1::Envelope::kApMap:
+      return {Reason::kOutputPayload, "payload"};
+    case v1::Envelope::PAYLOAD_NOT_SET:
+      break;
   }
   return {Reason::kMissingField, "payload"};
 }
 
 const char* PayloadKind(const v1::Envelope& msg) {
   switch (msg.payload_case()) {
-    case v1::Envelope::kCsi: return "csi";
-    case v1::Envelope::kBearing: return "bearing";
-    case v1::Envelope::kOdometry: return "odometry";
-    case v1::Envelope::kPose: return "pose";
-    case v1::Envelope::kMapToOdom: return "map_to_odom";
-    case v1::Envelope::kApMap: return "ap_map";
-    case v1::Envelope::PAYLOAD_NOT_SET: break;
+    case v1::Envelope::kCsi:
+      return "csi";
+    case v1::Envelope::kBearing:
+      return "bearing";
+    case v1::Envelope::kOdometry:
+      return "odometry";
+    case v1::Envelope::kPose:
+      return "pose";
+    case v1::Envelope::kMapToOdom:
+      return "map_to_odom";
+    case v1::Envelope::kApMap:
+      return "ap_map";
+    case v1::Envelope::PAYLOAD_NOT_SET:
+      break;
   }
   return "envelope";
 }

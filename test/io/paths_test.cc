@@ -64,17 +64,31 @@ TEST(PathsTest, StateDirPrecedence) {
 }
 
 TEST(PathsTest, LocalEndpoints) {
-  for (const char* e : {"ipc:///run/viwid/input.sock", "inproc://x", "tcp://127.0.0.1:5555",
-                        "tcp://127.1.2.3:1", "tcp://localhost:5555", "tcp://LOCALHOST:1",
-                        "tcp://[::1]:5555", "tcp://127.0.0.1"}) {
+  for (const char* e :
+       {"ipc:///run/viwid/input.sock", "inproc://x", "tcp://127.0.0.1:5555", "tcp://127.1.2.3:1",
+        "tcp://localhost:5555", "tcp://LOCALHOST:1", "tcp://[::1]:5555", "tcp://127.0.0.1"}) {
     EXPECT_TRUE(IsLocalEndpoint(e)) << e;
   }
-  for (const char* e :
-       {"tcp://*:5555", "tcp://0.0.0.0:5555", "tcp://192.168.1.2:5555", "tcp://eth0:5555",
-        "tcp://lo:5555", "tcp://127.0.0.1.example.com:5555", "tcp://localhost.example.com:1",
-        "tcp://127.1:5555", "tcp://127.0.0.256:1", "tcp://127.0.0.:1", "tcp://[::]:5555",
-        "tcp://[::1", "tcp://[::1]x", "tcp://192.168.1.2;127.0.0.1:5555", "udp://127.0.0.1:1",
-        "ws://localhost:1", "pgm://127.0.0.1:1", "", "tcp://", "127.0.0.1:5555"}) {
+  for (const char* e : {"tcp://*:5555",
+                        "tcp://0.0.0.0:5555",
+                        "tcp://192.168.1.2:5555",
+                        "tcp://eth0:5555",
+                        "tcp://lo:5555",
+                        "tcp://127.0.0.1.example.com:5555",
+                        "tcp://localhost.example.com:1",
+                        "tcp://127.1:5555",
+                        "tcp://127.0.0.256:1",
+                        "tcp://127.0.0.:1",
+                        "tcp://[::]:5555",
+                        "tcp://[::1",
+                        "tcp://[::1]x",
+                        "tcp://192.168.1.2;127.0.0.1:5555",
+                        "udp://127.0.0.1:1",
+                        "ws://localhost:1",
+                        "pgm://127.0.0.1:1",
+                        "",
+                        "tcp://",
+                        "127.0.0.1:5555"}) {
     EXPECT_FALSE(IsLocalEndpoint(e)) << e;
   }
 }

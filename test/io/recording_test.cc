@@ -318,8 +318,8 @@ TEST(RecordingTest, ChecksumMismatchNamesRecordAndOffset) {
   ASSERT_EQ(r.envelopes.size(), 2u);
   EXPECT_EQ(r.error.kind, RecordingErrorKind::kChecksum);
   EXPECT_EQ(r.error.offset, s.starts[2]);
-  EXPECT_EQ(r.error.message, "checksum mismatch in record 2 at byte " +
-                                 std::to_string(s.starts[2]));
+  EXPECT_EQ(r.error.message,
+            "checksum mismatch in record 2 at byte " + std::to_string(s.starts[2]));
 }
 
 TEST(RecordingTest, OversizedAndMalformedLengthsAreRefused) {

@@ -122,83 +122,87 @@ TEST(ValidateTest, Identifiers) {
 
 TEST(ValidateTest, CsiPacket) {
   using M = v1::CsiPacket;
-  ExpectRejections<M>(GoodCsi(), ValidateCsiPacket, {
-    {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp, "timestamp_ns"},
-    {"negative time", [](M* m) { m->set_timestamp_ns(-5); }, Reason::kBadTimestamp,
-     "timestamp_ns"},
-    {"year 2200", [](M* m) { m->set_timestamp_ns(INT64_C(7258118400) * 1000000000); },
-     Reason::kBadTimestamp, "timestamp_ns"},
-    {"no mac", [](M* m) { m->clear_transmitter_mac(); }, Reason::kBadIdentifier,
-     "transmitter_mac"},
-    {"long mac", [](M* m) { m->set_transmitter_mac(std::string(65, 'a')); },
-     Reason::kBadIdentifier, "transmitter_mac"},
-    {"control char receiver", [](M* m) { m->set_receiver_id("rx\t0"); }, Reason::kBadIdentifier,
-     "receiver_id"},
-    {"unspecified bw", [](M* m) { m->set_bandwidth(v1::BANDWIDTH_UNSPECIFIED); },
-     Reason::kUnknownBandwidth, "bandwidth"},
-    {"unknown bw value", [](M* m) { m->set_bandwidth(static_cast<v1::Bandwidth>(77)); },
-     Reason::kUnknownBandwidth, "bandwidth"},
-    {"unspecified table",
-     [](M* m) { m->set_subcarrier_table(v1::SUBCARRIER_TABLE_UNSPECIFIED); },
-     Reason::kUnknownSubcarrierTable, "subcarrier_table"},
-    {"unknown table value",
-     [](M* m) { m->set_subcarrier_table(static_cast<v1::SubcarrierTable>(99)); },
-     Reason::kUnknownSubcarrierTable, "subcarrier_table"},
-    {"nan frequency", [](M* m) { m->set_center_frequency_hz(kNan); }, Reason::kNonFinite,
-     "center_frequency_hz"},
-    {"negative frequency", [](M* m) { m->set_center_frequency_hz(-1); }, Reason::kOutOfRange,
-     "center_frequency_hz"},
-    {"channel 256", [](M* m) { m->set_channel(256); }, Reason::kOutOfRange, "channel"},
-    {"no carrier", [](M* m) { m->set_channel(0); }, Reason::kMissingField,
-     "center_frequency_hz"},
-    {"zero rx", [](M* m) { m->set_num_rx(0); }, Reason::kBadDimensions, "num_rx"},
-    {"17 rx", [](M* m) { m->set_num_rx(17); }, Reason::kBadDimensions, "num_rx"},
-    {"zero tx", [](M* m) { m->set_num_tx(0); }, Reason::kBadDimensions, "num_tx"},
-    {"9 tx", [](M* m) { m->set_num_tx(9); }, Reason::kBadDimensions, "num_tx"},
-    {"table and indices", [](M* m) { m->add_subcarrier_indices(3); }, Reason::kBadDimensions,
-     "subcarrier_indices"},
-    {"vht80 at 20 MHz", [](M* m) { m->set_bandwidth(v1::BANDWIDTH_20MHZ); },
-     Reason::kBandwidthMismatch, "subcarrier_table"},
-    {"custom without indices",
-     [](M* m) { m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM); }, Reason::kBadDimensions,
-     "subcarrier_indices"},
-    {"custom index beyond fft",
-     [](M* m) {
-       m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
-       m->set_bandwidth(v1::BANDWIDTH_20MHZ);
-       for (int k = 0; k < 234; ++k) m->add_subcarrier_indices(k - 100);
-     },
-     Reason::kBandwidthMismatch, "subcarrier_indices"},
-    {"custom repeated index",
-     [](M* m) {
-       m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
-       for (int k = 0; k < 234; ++k) m->add_subcarrier_indices(k == 10 ? 9 : k - 117);
-     },
-     Reason::kBadSubcarrierIndices, "subcarrier_indices"},
-    {"too many custom indices",
-     [](M* m) {
-       m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
-       for (int k = 0; k < 513; ++k) m->add_subcarrier_indices(0);
-     },
-     Reason::kBadDimensions, "subcarrier_indices"},
-    {"empty csi", [](M* m) { m->clear_csi(); }, Reason::kEmptyCsi, "csi"},
-    {"short csi", [](M* m) { m->mutable_csi()->RemoveLast(); }, Reason::kBadDimensions, "csi"},
-    {"csi for 2 tx", [](M* m) { m->set_num_tx(2); }, Reason::kBadDimensions, "csi"},
-    {"nan csi", [](M* m) { m->set_csi(17, std::nanf("")); }, Reason::kNonFinite, "csi"},
-    {"inf csi", [](M* m) { m->set_csi(0, INFINITY); }, Reason::kNonFinite, "csi"},
-    {"zero csi",
-     [](M* m) {
-       for (float& v : *m->mutable_csi()) v = 0.0f;
-     },
-     Reason::kAllZeroCsi, "csi"},
-    {"nan rssi", [](M* m) { m->set_rssi_dbm(kNan); }, Reason::kNonFinite, "rssi_dbm"},
-    {"rssi 40 dBm", [](M* m) { m->set_rssi_dbm(40); }, Reason::kOutOfRange, "rssi_dbm"},
-    {"rssi -200 dBm", [](M* m) { m->set_rssi_dbm(-200); }, Reason::kOutOfRange, "rssi_dbm"},
-    {"per-antenna count", [](M* m) { m->add_rssi_per_antenna_dbm(-60); },
-     Reason::kBadDimensions, "rssi_per_antenna_dbm"},
-    {"per-antenna inf", [](M* m) { m->set_rssi_per_antenna_dbm(2, -kInf); }, Reason::kNonFinite,
-     "rssi_per_antenna_dbm"},
-  });
+  ExpectRejections<M>(
+      GoodCsi(), ValidateCsiPacket,
+      {
+          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+           "timestamp_ns"},
+          {"negative time", [](M* m) { m->set_timestamp_ns(-5); }, Reason::kBadTimestamp,
+           "timestamp_ns"},
+          {"year 2200", [](M* m) { m->set_timestamp_ns(INT64_C(7258118400) * 1000000000); },
+           Reason::kBadTimestamp, "timestamp_ns"},
+          {"no mac", [](M* m) { m->clear_transmitter_mac(); }, Reason::kBadIdentifier,
+           "transmitter_mac"},
+          {"long mac", [](M* m) { m->set_transmitter_mac(std::string(65, 'a')); },
+           Reason::kBadIdentifier, "transmitter_mac"},
+          {"control char receiver", [](M* m) { m->set_receiver_id("rx\t0"); },
+           Reason::kBadIdentifier, "receiver_id"},
+          {"unspecified bw", [](M* m) { m->set_bandwidth(v1::BANDWIDTH_UNSPECIFIED); },
+           Reason::kUnknownBandwidth, "bandwidth"},
+          {"unknown bw value", [](M* m) { m->set_bandwidth(static_cast<v1::Bandwidth>(77)); },
+           Reason::kUnknownBandwidth, "bandwidth"},
+          {"unspecified table",
+           [](M* m) { m->set_subcarrier_table(v1::SUBCARRIER_TABLE_UNSPECIFIED); },
+           Reason::kUnknownSubcarrierTable, "subcarrier_table"},
+          {"unknown table value",
+           [](M* m) { m->set_subcarrier_table(static_cast<v1::SubcarrierTable>(99)); },
+           Reason::kUnknownSubcarrierTable, "subcarrier_table"},
+          {"nan frequency", [](M* m) { m->set_center_frequency_hz(kNan); }, Reason::kNonFinite,
+           "center_frequency_hz"},
+          {"negative frequency", [](M* m) { m->set_center_frequency_hz(-1); }, Reason::kOutOfRange,
+           "center_frequency_hz"},
+          {"channel 256", [](M* m) { m->set_channel(256); }, Reason::kOutOfRange, "channel"},
+          {"no carrier", [](M* m) { m->set_channel(0); }, Reason::kMissingField,
+           "center_frequency_hz"},
+          {"zero rx", [](M* m) { m->set_num_rx(0); }, Reason::kBadDimensions, "num_rx"},
+          {"17 rx", [](M* m) { m->set_num_rx(17); }, Reason::kBadDimensions, "num_rx"},
+          {"zero tx", [](M* m) { m->set_num_tx(0); }, Reason::kBadDimensions, "num_tx"},
+          {"9 tx", [](M* m) { m->set_num_tx(9); }, Reason::kBadDimensions, "num_tx"},
+          {"table and indices", [](M* m) { m->add_subcarrier_indices(3); }, Reason::kBadDimensions,
+           "subcarrier_indices"},
+          {"vht80 at 20 MHz", [](M* m) { m->set_bandwidth(v1::BANDWIDTH_20MHZ); },
+           Reason::kBandwidthMismatch, "subcarrier_table"},
+          {"custom without indices",
+           [](M* m) { m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM); },
+           Reason::kBadDimensions, "subcarrier_indices"},
+          {"custom index beyond fft",
+           [](M* m) {
+             m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
+             m->set_bandwidth(v1::BANDWIDTH_20MHZ);
+             for (int k = 0; k < 234; ++k) m->add_subcarrier_indices(k - 100);
+           },
+           Reason::kBandwidthMismatch, "subcarrier_indices"},
+          {"custom repeated index",
+           [](M* m) {
+             m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
+             for (int k = 0; k < 234; ++k) m->add_subcarrier_indices(k == 10 ? 9 : k - 117);
+           },
+           Reason::kBadSubcarrierIndices, "subcarrier_indices"},
+          {"too many custom indices",
+           [](M* m) {
+             m->set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
+             for (int k = 0; k < 513; ++k) m->add_subcarrier_indices(0);
+           },
+           Reason::kBadDimensions, "subcarrier_indices"},
+          {"empty csi", [](M* m) { m->clear_csi(); }, Reason::kEmptyCsi, "csi"},
+          {"short csi", [](M* m) { m->mutable_csi()->RemoveLast(); }, Reason::kBadDimensions,
+           "csi"},
+          {"csi for 2 tx", [](M* m) { m->set_num_tx(2); }, Reason::kBadDimensions, "csi"},
+          {"nan csi", [](M* m) { m->set_csi(17, std::nanf("")); }, Reason::kNonFinite, "csi"},
+          {"inf csi", [](M* m) { m->set_csi(0, INFINITY); }, Reason::kNonFinite, "csi"},
+          {"zero csi",
+           [](M* m) {
+             for (float& v : *m->mutable_csi()) v = 0.0f;
+           },
+           Reason::kAllZeroCsi, "csi"},
+          {"nan rssi", [](M* m) { m->set_rssi_dbm(kNan); }, Reason::kNonFinite, "rssi_dbm"},
+          {"rssi 40 dBm", [](M* m) { m->set_rssi_dbm(40); }, Reason::kOutOfRange, "rssi_dbm"},
+          {"rssi -200 dBm", [](M* m) { m->set_rssi_dbm(-200); }, Reason::kOutOfRange, "rssi_dbm"},
+          {"per-antenna count", [](M* m) { m->add_rssi_per_antenna_dbm(-60); },
+           Reason::kBadDimensions, "rssi_per_antenna_dbm"},
+          {"per-antenna inf", [](M* m) { m->set_rssi_per_antenna_dbm(2, -kInf); },
+           Reason::kNonFinite, "rssi_per_antenna_dbm"},
+      });
 }
 
 TEST(ValidateTest, CsiPacketVariantsAccepted) {
@@ -225,20 +229,26 @@ TEST(ValidateTest, CsiPacketVariantsAccepted) {
 
 TEST(ValidateTest, Bearing) {
   using M = v1::Bearing;
-  ExpectRejections<M>(GoodBearing(), ValidateBearing, {
-    {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp, "timestamp_ns"},
-    {"no mac", [](M* m) { m->clear_ap_mac(); }, Reason::kBadIdentifier, "ap_mac"},
-    {"bad receiver", [](M* m) { m->set_receiver_id(std::string(100, 'r')); },
-     Reason::kBadIdentifier, "receiver_id"},
-    {"nan azimuth", [](M* m) { m->set_azimuth_rad(kNan); }, Reason::kNonFinite, "azimuth_rad"},
-    {"inf azimuth", [](M* m) { m->set_azimuth_rad(kInf); }, Reason::kNonFinite, "azimuth_rad"},
-    {"nan sigma", [](M* m) { m->set_sigma_rad(kNan); }, Reason::kNonFinite, "sigma_rad"},
-    {"negative sigma", [](M* m) { m->set_sigma_rad(-0.1); }, Reason::kOutOfRange, "sigma_rad"},
-    {"sigma pi", [](M* m) { m->set_sigma_rad(M_PI); }, Reason::kOutOfRange, "sigma_rad"},
-    {"rssi", [](M* m) { m->set_rssi_dbm(31); }, Reason::kOutOfRange, "rssi_dbm"},
-    {"nan quality", [](M* m) { m->set_quality(kNan); }, Reason::kNonFinite, "quality"},
-    {"quality 1.5", [](M* m) { m->set_quality(1.5); }, Reason::kOutOfRange, "quality"},
-  });
+  ExpectRejections<M>(
+      GoodBearing(), ValidateBearing,
+      {
+          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+           "timestamp_ns"},
+          {"no mac", [](M* m) { m->clear_ap_mac(); }, Reason::kBadIdentifier, "ap_mac"},
+          {"bad receiver", [](M* m) { m->set_receiver_id(std::string(100, 'r')); },
+           Reason::kBadIdentifier, "receiver_id"},
+          {"nan azimuth", [](M* m) { m->set_azimuth_rad(kNan); }, Reason::kNonFinite,
+           "azimuth_rad"},
+          {"inf azimuth", [](M* m) { m->set_azimuth_rad(kInf); }, Reason::kNonFinite,
+           "azimuth_rad"},
+          {"nan sigma", [](M* m) { m->set_sigma_rad(kNan); }, Reason::kNonFinite, "sigma_rad"},
+          {"negative sigma", [](M* m) { m->set_sigma_rad(-0.1); }, Reason::kOutOfRange,
+           "sigma_rad"},
+          {"sigma pi", [](M* m) { m->set_sigma_rad(M_PI); }, Reason::kOutOfRange, "sigma_rad"},
+          {"rssi", [](M* m) { m->set_rssi_dbm(31); }, Reason::kOutOfRange, "rssi_dbm"},
+          {"nan quality", [](M* m) { m->set_quality(kNan); }, Reason::kNonFinite, "quality"},
+          {"quality 1.5", [](M* m) { m->set_quality(1.5); }, Reason::kOutOfRange, "quality"},
+      });
   // Unwrapped azimuths are the consumers' job; defaults (sigma 0 etc.) are fine.
   v1::Bearing m = GoodBearing();
   m.set_azimuth_rad(7.0);
@@ -249,56 +259,60 @@ TEST(ValidateTest, Bearing) {
 
 TEST(ValidateTest, Odometry) {
   using M = v1::Odometry;
-  ExpectRejections<M>(GoodOdometry(), ValidateOdometry, {
-    {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp, "timestamp_ns"},
-    {"no pose", [](M* m) { m->clear_pose(); }, Reason::kMissingField, "pose"},
-    {"no orientation", [](M* m) { m->mutable_pose()->clear_orientation(); },
-     Reason::kMissingField, "pose.orientation"},
-    {"nan position", [](M* m) { m->mutable_pose()->mutable_position()->set_y(kNan); },
-     Reason::kNonFinite, "pose.position"},
-    {"far position", [](M* m) { m->mutable_pose()->mutable_position()->set_z(-2e6); },
-     Reason::kOutOfRange, "pose.position"},
-    {"nan quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->set_x(kNan); },
-     Reason::kNonFinite, "pose.orientation"},
-    {"zero quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->Clear(); },
-     Reason::kNonUnitQuaternion, "pose.orientation"},
-    {"norm 1.01",
-     [](M* m) {
-       auto* q = m->mutable_pose()->mutable_orientation();
-       q->set_w(q->w() * 1.01);
-       q->set_z(q->z() * 1.01);
-     },
-     Reason::kNonUnitQuaternion, "pose.orientation"},
-    {"huge quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->set_w(1e300); },
-     Reason::kNonUnitQuaternion, "pose.orientation"},
-    {"covariance size 35", [](M* m) { m->mutable_increment_covariance()->RemoveLast(); },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"covariance nan", [](M* m) { m->set_increment_covariance(7, kNan); },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"covariance asymmetric", [](M* m) { m->set_increment_covariance(1, 5e-5); },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"covariance negative variance", [](M* m) { m->set_increment_covariance(14, -1e-4); },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"covariance indefinite",
-     [](M* m) {
-       // Diagonal positive, but the (0,1) block [[1, 2], [2, 1]] has eigenvalue -1.
-       m->set_increment_covariance(0, 1.0);
-       m->set_increment_covariance(7, 1.0);
-       m->set_increment_covariance(1, 2.0);
-       m->set_increment_covariance(6, 2.0);
-     },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"covariance zero",
-     [](M* m) {
-       for (double& v : *m->mutable_increment_covariance()) v = 0.0;
-     },
-     Reason::kBadCovariance, "increment_covariance"},
-    {"unknown source", [](M* m) { m->set_source(static_cast<v1::OdometrySource>(42)); },
-     Reason::kUnknownEnum, "source"},
-    {"bad frame", [](M* m) { m->set_frame_id("odom\n"); }, Reason::kBadIdentifier, "frame_id"},
-    {"bad child frame", [](M* m) { m->set_child_frame_id(std::string(65, 'b')); },
-     Reason::kBadIdentifier, "child_frame_id"},
-  });
+  ExpectRejections<M>(
+      GoodOdometry(), ValidateOdometry,
+      {
+          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+           "timestamp_ns"},
+          {"no pose", [](M* m) { m->clear_pose(); }, Reason::kMissingField, "pose"},
+          {"no orientation", [](M* m) { m->mutable_pose()->clear_orientation(); },
+           Reason::kMissingField, "pose.orientation"},
+          {"nan position", [](M* m) { m->mutable_pose()->mutable_position()->set_y(kNan); },
+           Reason::kNonFinite, "pose.position"},
+          {"far position", [](M* m) { m->mutable_pose()->mutable_position()->set_z(-2e6); },
+           Reason::kOutOfRange, "pose.position"},
+          {"nan quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->set_x(kNan); },
+           Reason::kNonFinite, "pose.orientation"},
+          {"zero quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->Clear(); },
+           Reason::kNonUnitQuaternion, "pose.orientation"},
+          {"norm 1.01",
+           [](M* m) {
+             auto* q = m->mutable_pose()->mutable_orientation();
+             q->set_w(q->w() * 1.01);
+             q->set_z(q->z() * 1.01);
+           },
+           Reason::kNonUnitQuaternion, "pose.orientation"},
+          {"huge quaternion", [](M* m) { m->mutable_pose()->mutable_orientation()->set_w(1e300); },
+           Reason::kNonUnitQuaternion, "pose.orientation"},
+          {"covariance size 35", [](M* m) { m->mutable_increment_covariance()->RemoveLast(); },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"covariance nan", [](M* m) { m->set_increment_covariance(7, kNan); },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"covariance asymmetric", [](M* m) { m->set_increment_covariance(1, 5e-5); },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"covariance negative variance", [](M* m) { m->set_increment_covariance(14, -1e-4); },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"covariance indefinite",
+           [](M* m) {
+             // Diagonal positive, but the (0,1) block [[1, 2], [2, 1]] has eigenvalue -1.
+             m->set_increment_covariance(0, 1.0);
+             m->set_increment_covariance(7, 1.0);
+             m->set_increment_covariance(1, 2.0);
+             m->set_increment_covariance(6, 2.0);
+           },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"covariance zero",
+           [](M* m) {
+             for (double& v : *m->mutable_increment_covariance()) v = 0.0;
+           },
+           Reason::kBadCovariance, "increment_covariance"},
+          {"unknown source", [](M* m) { m->set_source(static_cast<v1::OdometrySource>(42)); },
+           Reason::kUnknownEnum, "source"},
+          {"bad frame", [](M* m) { m->set_frame_id("odom\n"); }, Reason::kBadIdentifier,
+           "frame_id"},
+          {"bad child frame", [](M* m) { m->set_child_frame_id(std::string(65, 'b')); },
+           Reason::kBadIdentifier, "child_frame_id"},
+      });
 }
 
 TEST(ValidateTest, OdometryVariantsAccepted) {
@@ -374,7 +388,7 @@ TEST(ValidateTest, ParseEnvelope) {
   const std::string garbage = "\xff\xff\xff\xff\xff";
   EXPECT_EQ(ParseEnvelope(garbage.data(), garbage.size(), 1024, &out), Reason::kParseError);
   EXPECT_EQ(ParseEnvelope(bytes.data(), bytes.size() - 3, 1024, &out), Reason::kParseError);
-  EXPECT_EQ(ParseEnvelope(nullptr, 0, 1024, &out), Reason::kOk);  // empty envelope: the
+  EXPECT_EQ(ParseEnvelope(nullptr, 0, 1024, &out), Reason::kOk);   // empty envelope: the
   EXPECT_EQ(ValidateEnvelope(out).reason, Reason::kMissingField);  // validator refuses it
 }
 
