@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <chrono>
@@ -13,6 +12,7 @@
 #include <cstring>
 #include <vector>
 
+#include "crc32.h"
 #include "viwid/io/validate.h"
 #include "viwid/io/version.h"
 
@@ -29,11 +29,6 @@ uint64_t GetLe(std::string_view in, size_t at, int bytes) {
     v |= static_cast<uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
   }
   return v;
-}
-
-uint32_t Crc32(std::string_view bytes) {
-  return static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
 }
 
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }

@@ -8,13 +8,13 @@
 #include <google/protobuf/io/zero_copy_stream_impl.h>
 #include <google/protobuf/unknown_field_set.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <climits>
 #include <cstring>
 #include <istream>
 
+#include "crc32.h"
 #include "viwid/io/recording.h"
 
 namespace viwid::io {
@@ -36,6 +36,10 @@ RecordingReader::~RecordingReader() = default;
 
 bool RecordingReader::Open(const std::string& path) {
   name_ = path;
+  stream_.reset();
+  file_ = nullptr;
+  istream_ = nullptr;
+  records_ = 0;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     return Fail(RecordingErrorKind::kIo, 0,
@@ -203,9 +207,7 @@ bool RecordingReader::Next(v1::Envelope* out) {
     return Fail(RecordingErrorKind::kMalformed, f.start, RecordAt(k, f.start) + " does not parse");
   }
   const std::string& bytes = record.envelope();
-  const auto crc = static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
-  if (crc != record.crc32()) {
+  if (Crc32(bytes) != record.crc32()) {
     return Fail(RecordingErrorKind::kChecksum, f.start,
                 "checksum mismatch in " + RecordAt(k, f.start));
   }

@@ -2,24 +2,17 @@
 // with protobuf's delimited_message_util so any protobuf library reads it.
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/util/delimited_message_util.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
 
+#include "crc32.h"
 #include "viwid/io/recording.h"
 
 namespace viwid::io {
 namespace {
-
-uint32_t Crc32(std::string_view bytes) {
-  // zlib's crc32 takes a uInt length; envelopes are far below 4 GiB (the
-  // daemon refuses anything over LimitsConfig.max_message_bytes).
-  return static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
-}
 
 int64_t NowUnixNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
