@@ -1,0 +1,94 @@
+// The socket-free heart of the daemon: validated envelopes in, poses and
+// bearings out. It owns the ordering policy (TimeOrdering + ReorderBuffer),
+// the proto -> core translation, the CSI frontend and the estimator.
+//
+// Deterministic: the outputs are a function of the order of Process() calls
+// only (no clock is read), so `viwid run` (in-process) and viwidd produce the
+// same trajectory from the same recording. Not thread-safe; one owner thread.
+//
+// Per accepted odometry message exactly one PoseEstimate is produced (the
+// estimator's pose for that sample), at once; CSI and bearings wait in the
+// reordering buffer until odometry has passed them by `lateness`.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "viwid/csi/frontend.h"
+#include "viwid/daemon/counters.h"
+#include "viwid/daemon/pipeline_options.h"
+#include "viwid/daemon/reorder_buffer.h"
+#include "viwid/daemon/time_ordering.h"
+#include "viwid/estimator/estimator.h"
+#include "viwid/v1/envelope.pb.h"
+
+namespace viwid::daemon {
+
+struct PipelineOutput {
+  std::vector<v1::PoseEstimate> poses;  // one per accepted odometry message
+  std::vector<v1::Bearing> bearings;    // frontend bearings (if emit_bearings)
+  bool solved = false;                  // the estimator ran a solve
+  void Clear() {
+    poses.clear();
+    bearings.clear();
+    solved = false;
+  }
+};
+
+// The sensor time of an input envelope (0 when it has no input payload).
+int64_t SensorTimeNs(const v1::Envelope& envelope);
+
+class Pipeline {
+ public:
+  // Counts go to *counters (which must outlive the pipeline): rejections as
+  // rejected "<type>/<reason>", everything else under other "<area>/<what>".
+  static std::unique_ptr<Pipeline> Create(const PipelineOptions& options,
+                                          DaemonCounters* counters, std::string* error);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  // `envelope` must have passed io::ValidateEnvelope. Appends to *out.
+  void Process(v1::Envelope envelope, PipelineOutput* out);
+  // End of stream: release everything still buffered, in order.
+  void Flush(PipelineOutput* out);
+  // Control "reset": forget the trajectory, the buffer and the ordering
+  // history; keep_map keeps the APs as priors.
+  void Reset(bool keep_map);
+
+  std::vector<est::ApEstimate> ApMap() const;
+  void LoadApMap(const std::vector<est::ApEstimate>& aps);
+  est::EstimatorStats Stats() const;
+
+  size_t reorder_depth() const { return buffer_.size(); }
+  int64_t last_sensor_time_ns() const { return ordering_.newest_odometry_ns(); }
+  uint64_t bearings_emitted() const { return bearings_emitted_; }
+  const PipelineOptions& options() const { return options_; }
+
+ private:
+  Pipeline(const PipelineOptions& options, DaemonCounters* counters);
+  void ProcessOdometry(const v1::Envelope& env, PipelineOutput* out);
+  void ProcessBuffered(v1::Envelope env, const char* kind, PipelineOutput* out);
+  void Release(PipelineOutput* out);
+  void Feed(const v1::Envelope& env, PipelineOutput* out);
+  void FeedBearing(const v1::Bearing& msg);
+  void FeedCsi(const v1::CsiPacket& msg, PipelineOutput* out);
+  void AddFrontendBearing(const csi::Bearing& b, PipelineOutput* out);
+  bool EnsureFrontend(int channel);
+  void StartNewEpoch(int64_t t_ns, PipelineOutput* out);
+  void CountEstimatorResult(est::InputResult r, bool from_csi);
+
+  PipelineOptions options_;
+  DaemonCounters* counters_;
+  TimeOrdering ordering_;
+  ReorderBuffer<v1::Envelope> buffer_;
+  std::unique_ptr<est::Estimator> estimator_;
+  std::optional<csi::Frontend> frontend_;  // built at the first CSI packet
+  bool frontend_failed_ = false;           // geometry could not be built: CSI rejected
+  uint64_t bearings_emitted_ = 0;
+  std::vector<std::pair<int64_t, v1::Envelope>> released_;  // scratch
+};
+
+}  // namespace viwid::daemon

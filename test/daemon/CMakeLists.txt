@@ -1,0 +1,27 @@
+# Tests of the daemon: unit tests of its socket-free parts, and integration
+# tests that run the real viwidd process over real ZeroMQ ipc sockets.
+set(VIWID_DAEMON_UNIT_TESTS
+  time_ordering_test
+  queues_test
+  endpoint_policy_test
+  translate_test)
+foreach(t ${VIWID_DAEMON_UNIT_TESTS})
+  add_executable(daemon_${t} ${t}.cc)
+  target_link_libraries(daemon_${t} PRIVATE viwid_daemon viwid_io GTest::gtest_main viwid_warnings)
+  gtest_discover_tests(daemon_${t} DISCOVERY_TIMEOUT 30)
+endforeach()
+
+# Integration tests: the real viwidd over real sockets.
+add_library(viwid_daemon_test_harness STATIC daemon_harness.cc)
+target_link_libraries(viwid_daemon_test_harness PUBLIC viwid_proto cppzmq GTest::gtest
+                      PRIVATE viwid_warnings)
+target_compile_definitions(viwid_daemon_test_harness PRIVATE VIWIDD_PATH="$<TARGET_FILE:viwidd>")
+add_dependencies(viwid_daemon_test_harness viwidd)
+set(VIWID_DAEMON_PROCESS_TESTS
+  daemon_lifecycle_test)
+foreach(t ${VIWID_DAEMON_PROCESS_TESTS})
+  add_executable(${t} ${t}.cc)
+  target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_io GTest::gtest_main
+                        viwid_warnings)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+endforeach()

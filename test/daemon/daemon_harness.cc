@@ -1,0 +1,256 @@
+#include "daemon_harness.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#ifndef VIWIDD_PATH
+#error "VIWIDD_PATH must name the built viwidd"
+#endif
+
+namespace viwid::daemon::testing {
+
+namespace {
+
+void RemoveTree(const std::string& path) {
+  // Only ever our own mkdtemp directory.
+  const std::string cmd = "rm -rf '" + path + "'";
+  if (std::system(cmd.c_str()) != 0) {
+    // Best effort: a leftover temp directory is not a test failure.
+  }
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(VIWIDD_PATH));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    // The test runner may block signals; the daemon must see a clean mask.
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    execv(VIWIDD_PATH, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+DaemonProcess::DaemonProcess() {
+  char tmpl[] = "/tmp/viwidd-test-XXXXXX";
+  if (mkdtemp(tmpl) != nullptr) dir_ = tmpl;
+}
+
+DaemonProcess::~DaemonProcess() {
+  if (pid_ > 0) Kill9();
+  if (!dir_.empty()) RemoveTree(dir_);
+}
+
+bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& extra_args) {
+  std::vector<std::string> args = {"--runtime_dir=" + runtime_dir(), "--state_dir=" + state_dir()};
+  if (!config_text_.empty()) {
+    const std::string path = dir_ + "/viwidd.textproto";
+    std::ofstream(path) << config_text_;
+    args.push_back("--config=" + path);
+  }
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  pid_ = Spawn(args, dir_ + "/viwidd.log");
+  if (pid_ <= 0) {
+    *error = "fork failed";
+    return false;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      *error = "viwidd exited during start (status " + std::to_string(status) + "):\n" + Log();
+      return false;
+    }
+    v1::Request req;
+    req.mutable_status();
+    if (Request(req, std::chrono::milliseconds(300))) return true;
+  }
+  *error = "viwidd did not answer on its control socket:\n" + Log();
+  Kill9();
+  return false;
+}
+
+int DaemonProcess::RunToCompletion(const std::vector<std::string>& args, std::string* output) {
+  char tmpl[] = "/tmp/viwidd-run-XXXXXX";
+  const int fd = mkstemp(tmpl);
+  if (fd < 0) return -1;
+  close(fd);
+  const pid_t pid = Spawn(args, tmpl);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  *output = ReadFile(tmpl);
+  unlink(tmpl);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int DaemonProcess::Terminate(std::chrono::milliseconds timeout, double* seconds) {
+  if (pid_ <= 0) return -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid_, SIGTERM);
+  while (std::chrono::steady_clock::now() - t0 < timeout) {
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      if (seconds) {
+        *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  Kill9();
+  return -1;
+}
+
+void DaemonProcess::Kill9() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
+std::string DaemonProcess::Log() const { return ReadFile(dir_ + "/viwidd.log"); }
+
+std::optional<v1::Reply> DaemonProcess::Request(const v1::Request& req,
+                                                std::chrono::milliseconds timeout) {
+  zmq::socket_t s(context_, zmq::socket_type::req);
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::rcvtimeo, static_cast<int>(timeout.count()));
+  s.set(zmq::sockopt::sndtimeo, static_cast<int>(timeout.count()));
+  try {
+    s.connect(control_endpoint());
+    std::string bytes;
+    req.SerializeToString(&bytes);
+    if (!s.send(zmq::buffer(bytes))) return std::nullopt;
+    zmq::message_t msg;
+    if (!s.recv(msg)) return std::nullopt;
+    v1::Reply reply;
+    if (!reply.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) return std::nullopt;
+    return reply;
+  } catch (const zmq::error_t&) {
+    return std::nullopt;
+  }
+}
+
+std::optional<v1::Status> DaemonProcess::Status() {
+  v1::Request req;
+  req.mutable_status();
+  auto reply = Request(req);
+  if (!reply || !reply->ok() || !reply->has_status()) return std::nullopt;
+  return reply->status();
+}
+
+Producer::Producer(zmq::context_t& ctx, const std::string& endpoint, int sndhwm)
+    : socket_(ctx, zmq::socket_type::push) {
+  socket_.set(zmq::sockopt::linger, 2000);
+  socket_.set(zmq::sockopt::sndhwm, sndhwm);
+  socket_.set(zmq::sockopt::sndtimeo, 2000);
+  socket_.connect(endpoint);
+}
+
+bool Producer::Send(const v1::Envelope& e) {
+  std::string bytes;
+  e.SerializeToString(&bytes);
+  return SendRaw(bytes);
+}
+
+bool Producer::SendRaw(const std::string& bytes) {
+  return static_cast<bool>(socket_.send(zmq::buffer(bytes)));
+}
+
+bool Producer::SendMultipart(const std::vector<std::string>& frames) {
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
+    if (!socket_.send(zmq::buffer(frames[i]), flags)) return false;
+  }
+  return true;
+}
+
+Subscriber::Subscriber(zmq::context_t& ctx, const std::string& endpoint,
+                       const std::vector<std::string>& topics, int rcvhwm)
+    : socket_(ctx, zmq::socket_type::sub) {
+  socket_.set(zmq::sockopt::linger, 0);
+  socket_.set(zmq::sockopt::rcvhwm, rcvhwm);
+  for (const auto& t : topics) socket_.set(zmq::sockopt::subscribe, t);
+  socket_.connect(endpoint);
+}
+
+std::optional<std::pair<std::string, std::string>> Subscriber::Receive(
+    std::chrono::milliseconds timeout) {
+  zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&item, 1, timeout) <= 0) return std::nullopt;
+  zmq::message_t topic, payload;
+  if (!socket_.recv(topic, zmq::recv_flags::dontwait)) return std::nullopt;
+  if (!topic.more() || !socket_.recv(payload, zmq::recv_flags::dontwait)) return std::nullopt;
+  return std::make_pair(topic.to_string(), payload.to_string());
+}
+
+bool WaitForTopic(Subscriber* sub, const std::string& topic, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = sub->Receive(std::chrono::milliseconds(100));
+    if (m && m->first == topic) return true;
+  }
+  return false;
+}
+
+v1::Envelope OdometryAt(int64_t t_ns, double x, double y, double yaw) {
+  v1::Envelope e;
+  auto* o = e.mutable_odometry();
+  o->set_timestamp_ns(t_ns);
+  o->mutable_pose()->mutable_position()->set_x(x);
+  o->mutable_pose()->mutable_position()->set_y(y);
+  o->mutable_pose()->mutable_orientation()->set_z(std::sin(yaw / 2));
+  o->mutable_pose()->mutable_orientation()->set_w(std::cos(yaw / 2));
+  o->set_source(v1::ODOMETRY_SOURCE_VIO);
+  return e;
+}
+
+v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,
+                       double rssi_dbm) {
+  v1::Envelope e;
+  auto* b = e.mutable_bearing();
+  b->set_timestamp_ns(t_ns);
+  b->set_ap_mac(ap);
+  b->set_azimuth_rad(azimuth_rad);
+  b->set_rssi_dbm(rssi_dbm);
+  return e;
+}
+
+uint64_t MapValue(const google::protobuf::Map<std::string, uint64_t>& m, const std::string& k) {
+  auto it = m.find(k);
+  return it == m.end() ? 0 : it->second;
+}
+
+}  // namespace viwid::daemon::testing
