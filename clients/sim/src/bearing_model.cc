@@ -9,8 +9,8 @@
 namespace viwid::sim {
 
 BearingErrorProcess::BearingErrorProcess(const BearingErrorSpec& spec, ArrayKind kind,
-                                         double bias_rad, uint64_t seed)
-    : spec_(spec), kind_(kind), bias_(bias_rad), rng_(seed) {
+                                         double bias_rad, bool mirror_prone, uint64_t seed)
+    : spec_(spec), kind_(kind), bias_(bias_rad), mirror_prone_(mirror_prone), rng_(seed) {
   // Start the AR(1) states in their stationary distributions.
   core_ = rng_.Normal(spec_.core_sigma_rad);
   lin_z_ = rng_.Normal();
@@ -91,7 +91,7 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
     e += -(theta_f >= 0 ? 1.0 : -1.0) * sigma * std::abs(lin_z_);
   }
   const double v = FoldFront(theta_f + e);
-  if (off > spec_.linear_mirror_start_rad) {
+  if (mirror_prone_ && off > spec_.linear_mirror_start_rad) {
     if (t_ >= mirror_end_ && rng_.Bernoulli(spec_.linear_mirror_probability)) {
       mirror_end_ = t_ + rng_.Exponential(spec_.linear_mirror_mean_s);
     }

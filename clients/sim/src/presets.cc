@@ -34,10 +34,10 @@ const char* ToString(PathKind k) {
 
 VioOdometrySpec OdometrySpec::CalibratedVio() {
   VioOdometrySpec s;
-  s.yaw_random_walk_rad_per_sqrt_s = 0.0015;
-  s.yaw_rate_bias_rad_per_s = 0.0;
+  s.yaw_random_walk_rad_per_sqrt_s = 0.003;   // 0.17°/√s
+  s.yaw_rate_bias_rad_per_s = 7e-5;           // 0.24°/min
   s.scale_error = 0.003;
-  s.translation_random_walk_m_per_sqrt_m = 0.01;
+  s.translation_random_walk_m_per_sqrt_m = 0.028;
   s.z_random_walk_m_per_sqrt_m = 0.003;
   return s;
 }
@@ -65,28 +65,31 @@ BearingErrorSpec BearingErrorSpec::ForArray(ArrayKind kind) {
   s.bias_max_rad = 7.0 * kDeg;
   s.core_sigma_rad = 7.0 * kDeg;
   s.core_rho = 0.9;
-  s.good_mean_s = 6.0;
+  s.good_mean_s = 5.5;
   s.bad_median_s = 0.5;
   s.bad_log_sigma = 1.2;
   s.bad_max_s = 12.0;
-  s.bad_offset_median_rad = 35.0 * kDeg;
-  s.bad_offset_log_sigma = 0.5;
+  s.bad_offset_median_rad = 33.0 * kDeg;
+  s.bad_offset_log_sigma = 0.45;
   s.bad_wild_fraction = 0.08;
   s.bad_wild_min_rad = 90.0 * kDeg;
   s.bad_wild_max_rad = 180.0 * kDeg;
   s.reflection_fraction = 0.5;
   s.bad_drift_rad_per_sqrt_s = 5.0 * kDeg;
   s.bad_noise_rad = 4.0 * kDeg;
-  if (kind == ArrayKind::kLinear) {
-    s.good_mean_s = 8.0;
-    s.linear_degrade_start_rad = 60.0 * kDeg;
-    s.linear_degrade_max_sigma_rad = 90.0 * kDeg;
-    s.linear_degrade_power = 1.5;
-    s.linear_degrade_rho = 0.9;
-    s.linear_mirror_start_rad = 60.0 * kDeg;
-    s.linear_mirror_probability = 0.02;
-    s.linear_mirror_mean_s = 1.5;
-  }
+  // Linear-array effects (ignored by a square array): beyond 60° from
+  // broadside an extra error towards broadside grows to σ 100° at end-fire
+  // (more than half of the errors beyond 75° exceed 45°), and one AP in four
+  // reports the mirrored angle beyond 60° in runs of ~2 s.
+  s.linear_degrade_start_rad = 60.0 * kDeg;
+  s.linear_degrade_max_sigma_rad = 100.0 * kDeg;
+  s.linear_degrade_power = 1.5;
+  s.linear_degrade_rho = 0.9;
+  s.linear_mirror_start_rad = 60.0 * kDeg;
+  s.linear_mirror_ap_fraction = 0.25;
+  s.linear_mirror_probability = 0.1;
+  s.linear_mirror_mean_s = 2.0;
+  (void)kind;
   return s;
 }
 

@@ -93,7 +93,7 @@ void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajector
   Rng rng(StreamSeed(c.seed, Stream::kBearing, ap_index));
   ap->update_rate_hz = rng.Uniform(spec.update_rate_min_hz, spec.update_rate_max_hz);
   ap->bias_rad = rng.Sign() * rng.Uniform(spec.bias_min_rad, spec.bias_max_rad);
-  BearingErrorProcess process(spec, c.array.kind, ap->bias_rad, rng.Raw());
+  BearingErrorProcess process(spec, c.array.kind, ap->bias_rad, ap->mirror_prone, rng.Raw());
   const ShadowingField shadow(c.rssi.shadowing_sigma_db, c.rssi.shadowing_length_m,
                               StreamSeed(c.seed, Stream::kShadowing, ap_index));
   const std::vector<Interval> nlos =
@@ -180,7 +180,19 @@ SimulatedRun Simulate(const ScenarioConfig& config) {
                                 StreamSeed(config.seed, Stream::kPath));
   const std::vector<ApSpec> aps =
       config.aps.empty() ? PlaceAps(config, StreamSeed(config.seed, Stream::kApLayout)) : config.aps;
-  for (const ApSpec& a : aps) run.aps.push_back({a.id, a.position, 0.0, 0.0});
+  for (const ApSpec& a : aps) run.aps.push_back({a.id, a.position, 0.0, 0.0, false});
+  if (config.array.kind == ArrayKind::kLinear && config.bearing.linear_mirror_ap_fraction > 0 &&
+      !run.aps.empty()) {
+    // ceil(fraction * N) mirror-prone APs, chosen by the seed.
+    const size_t n = run.aps.size();
+    const size_t prone = std::min(
+        n, static_cast<size_t>(std::ceil(config.bearing.linear_mirror_ap_fraction * n - 1e-9)));
+    Rng rng(StreamSeed(config.seed, Stream::kApLayout, 1));
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = i;
+    for (size_t i = n - 1; i > 0; --i) std::swap(order[i], order[static_cast<size_t>(rng.Index(static_cast<int>(i + 1)))]);
+    for (size_t i = 0; i < prone; ++i) run.aps[order[i]].mirror_prone = true;
+  }
 
   const int64_t step_ns = static_cast<int64_t>(std::llround(1e9 / config.odometry.rate_hz));
   const int64_t end_ns = config.start_time_ns + static_cast<int64_t>(std::llround(config.duration_s * 1e9));

@@ -81,10 +81,10 @@ double Percentile(std::vector<double> v, double p) {
 BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& bearings, int num_aps) {
   BearingErrorStats s;
   s.count = bearings.size();
-  std::vector<double> abs_deg, bad_deg;
+  std::vector<double> abs_deg, bad_deg, within60_deg;
   abs_deg.reserve(bearings.size());
   size_t over20 = 0, over45 = 0, bad = 0;
-  size_t n75 = 0, n75_over45 = 0, n60 = 0, n60_mirror = 0;
+  size_t n75 = 0, n75_over45 = 0, n60 = 0, n60_mirror = 0, n_within60_over45 = 0;
   for (const SimulatedBearing& b : bearings) {
     const double e = std::abs(b.error_rad) * kRad2Deg;
     abs_deg.push_back(e);
@@ -100,6 +100,9 @@ BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& beari
     if (folded > 60.0) {
       ++n60;
       n60_mirror += b.mirrored;
+    } else {
+      within60_deg.push_back(e);
+      n_within60_over45 += e > 45.0;
     }
   }
   s.median_deg = Percentile(abs_deg, 50);
@@ -115,6 +118,9 @@ BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& beari
   s.frac_over_45_beyond_75 = Fraction(n75_over45, n75);
   s.count_beyond_60 = n60;
   s.frac_mirrored_beyond_60 = Fraction(n60_mirror, n60);
+  s.within_60_median_deg = Percentile(within60_deg, 50);
+  s.within_60_p90_deg = Percentile(within60_deg, 90);
+  s.within_60_frac_over_45 = Fraction(n_within60_over45, within60_deg.size());
 
   std::vector<double> px, py, bad_runs, runs20;
   for (const std::vector<size_t>& idx : ByAp(bearings, num_aps)) {
@@ -189,7 +195,9 @@ RssiPeakStats ComputeRssiPeakStats(const SimulatedRun& run, double smoothing_s, 
     const std::vector<size_t>& idx = by_ap[static_cast<size_t>(a)];
     const Eigen::Vector3d& ap = run.aps[static_cast<size_t>(a)].position;
     // Trailing mean over smoothing_s (what a robot can compute online).
-    std::vector<double> smooth(idx.size());
+    // Windows that do not span most of smoothing_s (the first samples after
+    // the AP comes into hearing) are not averages yet: -inf.
+    std::vector<double> smooth(idx.size(), -std::numeric_limits<double>::infinity());
     double sum = 0.0;
     size_t lo = 0;
     for (size_t k = 0; k < idx.size(); ++k) {
@@ -197,12 +205,14 @@ RssiPeakStats ComputeRssiPeakStats(const SimulatedRun& run, double smoothing_s, 
       while (Seconds(run.bearings[idx[k]].t_ns - run.bearings[idx[lo]].t_ns) > smoothing_s) {
         sum -= run.bearings[idx[lo++]].rssi_dbm;
       }
-      smooth[k] = sum / static_cast<double>(k - lo + 1);
+      const bool full = Seconds(run.bearings[idx[k]].t_ns - run.bearings[idx[lo]].t_ns) >= 0.75 * smoothing_s &&
+                        k - lo + 1 >= 5;
+      if (full) smooth[k] = sum / static_cast<double>(k - lo + 1);
     }
-    auto array_at = [&](size_t k) {
+    auto array_at = [&](size_t k) -> Eigen::Vector3d {
       return (run.trajectory.PoseAt(run.bearings[idx[k]].t_ns) * run.body_T_array).translation();
     };
-    if (idx.empty()) {
+    if (idx.empty() || !std::isfinite(*std::max_element(smooth.begin(), smooth.end()))) {
       s.global_xy_m.push_back(kNaN);
       s.global_3d_m.push_back(kNaN);
       s.first_xy_m.push_back(kNaN);
@@ -216,6 +226,7 @@ RssiPeakStats ComputeRssiPeakStats(const SimulatedRun& run, double smoothing_s, 
     double first = kNaN;
     size_t peak = 0;
     for (size_t k = 1; k < idx.size(); ++k) {
+      if (!std::isfinite(smooth[k])) continue;
       if (smooth[k] > smooth[peak]) {
         peak = k;
       } else if (smooth[peak] - smooth[k] >= drop_db) {

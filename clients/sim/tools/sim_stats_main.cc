@@ -106,8 +106,10 @@ void PrintBearings(const viwid::sim::BearingErrorStats& s, ArrayKind array) {
   if (array == ArrayKind::kLinear) {
     std::printf("  beyond 75°: share over 45°         %6.1f%%  (>50%%, %zu bearings)\n",
                 100 * s.frac_over_45_beyond_75, s.count_beyond_75);
-    std::printf("  beyond 60°: share mirrored         %6.1f%%  (%zu bearings)\n",
+    std::printf("  beyond 60°: share mirrored         %6.1f%%  (%zu bearings; mirror-prone APs only)\n",
                 100 * s.frac_mirrored_beyond_60, s.count_beyond_60);
+    std::printf("  within 60°: median / 90th / >45°   %5.1f° / %5.1f° / %4.1f%%\n", s.within_60_median_deg,
+                s.within_60_p90_deg, 100 * s.within_60_frac_over_45);
   }
 }
 

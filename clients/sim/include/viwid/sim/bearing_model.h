@@ -11,7 +11,7 @@
 //   w_k: white noise inside bad stretches.
 //   linear: θ_f = FoldFront(θ); beyond the start angle an extra error towards
 //   broadside d_k = −sign(θ_f) σ_d(θ_f) |z_k| (z AR(1)), reported value folded
-//   into the front half; mirror runs report π − value.
+//   into the front half; mirror runs (mirror-prone APs only) report π − value.
 #pragma once
 
 #include <cstdint>
@@ -25,8 +25,9 @@ namespace viwid::sim {
 
 class BearingErrorProcess {
  public:
+  // mirror_prone: this AP's linear-array bearings may report π − θ.
   BearingErrorProcess(const BearingErrorSpec& spec, ArrayKind kind, double bias_rad,
-                      uint64_t seed);
+                      bool mirror_prone, uint64_t seed);
 
   // Advances the good/bad state to time t_s (seconds, increasing). factor
   // multiplies the good->bad hazard. Returns the wall index whose reflection
@@ -61,6 +62,7 @@ class BearingErrorProcess {
   BearingErrorSpec spec_;
   ArrayKind kind_;
   double bias_;
+  bool mirror_prone_;
   Rng rng_;
   bool started_ = false;
   double t_ = 0.0, dt_ = 0.0;

@@ -154,10 +154,15 @@ struct BearingErrorSpec {
   double linear_degrade_power = 2.0;        // σ grows as ((|θ|−start)/(90°−start))^power
   double linear_degrade_rho = 0.9;          // AR(1) of the extra error
   double linear_mirror_start_rad = 1.05;    // 60°: mirrored reports possible beyond
+  // Share of the APs (at least one when > 0) whose bearings mirror: DESIGN §6
+  // saw one AP of four report π − θ beyond 60°.
+  double linear_mirror_ap_fraction = 0.25;
   double linear_mirror_probability = 0.0;   // per update beyond start: enter a mirror run
   double linear_mirror_mean_s = 1.0;        // mean duration of a mirror run
 
-  // Calibrated defaults per array kind (both reproduce DESIGN §6 in aggregate).
+  // Calibrated defaults per array kind. The base process is the same for
+  // both; a linear array adds its end-fire degradation and mirrored reports
+  // on top (docs/simulator.md explains why its aggregate is then worse).
   static BearingErrorSpec ForArray(ArrayKind kind);
 };
 
@@ -251,6 +256,7 @@ struct SimulatedAp {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double bias_rad = 0.0;         // the drawn constant bias
   double update_rate_hz = 0.0;   // the drawn update rate
+  bool mirror_prone = false;     // linear array: this AP's bearings may mirror
 };
 
 struct SimulatedRun {

@@ -38,6 +38,9 @@ struct BearingErrorStats {
   double frac_over_45_beyond_75 = 0;
   size_t count_beyond_60 = 0;
   double frac_mirrored_beyond_60 = 0;
+  // Bearings with |front-folded truth| ≤ 60° (where a linear array behaves
+  // like a square one).
+  double within_60_median_deg = 0, within_60_p90_deg = 0, within_60_frac_over_45 = 0;
 };
 BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& bearings, int num_aps);
 
