@@ -9,6 +9,7 @@ add_library(viwid_csi STATIC
   src/calibration_estimate.cc
   src/fft2d.cc
   src/frontend.cc
+  src/hermitian_eigen.cc
   src/music.cc
   src/packet_check.cc
   src/pcab.cc

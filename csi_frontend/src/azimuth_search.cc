@@ -22,12 +22,37 @@ AzimuthSearch::AzimuthSearch(const ArrayGeometry& array, double grid_step_rad,
   for (int m = 0; m < array.num_antennas(); ++m) positions_.col(m) = array.positions()[m];
 }
 
-const Eigen::MatrixXcd& AzimuthSearch::GridSteering(double wavelength_m) {
-  if (steering_.size() == 0 || std::abs(wavelength_m - cached_wavelength_) > 1e-12 * wavelength_m) {
-    steering_ = array_.SteeringMatrix(grid_, wavelength_m);
-    cached_wavelength_ = wavelength_m;
+void AzimuthSearch::EnsureWavelength(double wavelength_m) {
+  if (steering_.size() != 0 && std::abs(wavelength_m - cached_wavelength_) <= 1e-12 * wavelength_m) {
+    return;
   }
+  steering_ = array_.SteeringMatrix(grid_, wavelength_m);
+  const Eigen::Index m = steering_.rows();
+  steering_split_.resize(steering_.cols(), 2 * m);
+  steering_split_.leftCols(m) = steering_.real().transpose().cast<float>();
+  steering_split_.rightCols(m) = steering_.imag().transpose().cast<float>();
+  cached_wavelength_ = wavelength_m;
+}
+
+const Eigen::MatrixXcd& AzimuthSearch::GridSteering(double wavelength_m) {
+  EnsureWavelength(wavelength_m);
   return steering_;
+}
+
+const Eigen::VectorXd& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, double wavelength_m) {
+  EnsureWavelength(wavelength_m);
+  // A^H W = (Br - j Bi)(Wr + j Wi) with B = A^T, i.e. one real product
+  //   [Br Bi] [Wr  Wi; Wi  -Wr] = [Re(A^H W)  Im(A^H W)],
+  // which Eigen vectorizes far better than the complex row-vector product.
+  const Eigen::Index m = w.rows(), p = w.cols();
+  w_split_.resize(2 * m, 2 * p);
+  w_split_.topLeftCorner(m, p) = w.real().cast<float>();
+  w_split_.bottomLeftCorner(m, p) = w.imag().cast<float>();
+  w_split_.topRightCorner(m, p) = w.imag().cast<float>();
+  w_split_.bottomRightCorner(m, p) = -w.real().cast<float>();
+  product_.noalias() = steering_split_.lazyProduct(w_split_);  // inner size 2M: no GEMM packing
+  scores_ = product_.rowwise().squaredNorm().cast<double>();
+  return scores_;
 }
 
 double AzimuthSearch::Score(const Eigen::MatrixXcd& w, double wavelength_m,
@@ -40,14 +65,34 @@ double AzimuthSearch::Score(const Eigen::MatrixXcd& w, double wavelength_m,
   return (w.adjoint() * a).squaredNorm();
 }
 
-double AzimuthSearch::Refine(const Eigen::MatrixXcd& w, double wavelength_m, double coarse,
-                             double* score) const {
-  double a = coarse - step_, b = coarse + step_;
+bool AzimuthSearch::NewtonStep(const Eigen::MatrixXcd& w, double wavelength_m, double theta,
+                               double* next) const {
+  const double k = 2.0 * kPi / wavelength_m;
+  const double c = std::cos(theta), s = std::sin(theta);
+  const Eigen::Index m_count = positions_.cols();
+  Eigen::VectorXcd a(m_count), a1(m_count), a2(m_count);
+  for (Eigen::Index m = 0; m < m_count; ++m) {
+    const double x = positions_(0, m), y = positions_(1, m);
+    const double p = -x * s + y * c, q = -x * c - y * s;
+    a(m) = std::polar(1.0, k * (x * c + y * s));
+    a1(m) = std::complex<double>(0.0, k * p) * a(m);
+    a2(m) = std::complex<double>(-k * k * p * p, k * q) * a(m);
+  }
+  const Eigen::VectorXcd z = w.adjoint() * a, z1 = w.adjoint() * a1, z2 = w.adjoint() * a2;
+  const double d1 = 2.0 * z.dot(z1).real();  // dot() conjugates its first argument
+  const double d2 = 2.0 * (z1.squaredNorm() + z.dot(z2).real());
+  if (!(d2 < 0.0)) return false;
+  *next = theta - d1 / d2;
+  return true;
+}
+
+double AzimuthSearch::GoldenRefine(const Eigen::MatrixXcd& w, double wavelength_m, double center,
+                                   double* score) const {
+  double a = center - step_, b = center + step_;
   if (!full_circle_) {
     a = std::max(a, lo_);
     b = std::min(b, hi_);
   }
-  // Golden-section search for the maximum of s on [a, b].
   const double r = 0.5 * (std::sqrt(5.0) - 1.0);
   double x1 = b - r * (b - a), x2 = a + r * (b - a);
   double f1 = Score(w, wavelength_m, x1), f2 = Score(w, wavelength_m, x2);
@@ -68,23 +113,58 @@ double AzimuthSearch::Refine(const Eigen::MatrixXcd& w, double wavelength_m, dou
   }
   double best = 0.5 * (a + b);
   double best_score = Score(w, wavelength_m, best);
-  // Never return worse than the grid point itself (flat or multi-modal cell).
-  const double coarse_score = Score(w, wavelength_m, coarse);
-  if (coarse_score > best_score) {
-    best = coarse;
-    best_score = coarse_score;
+  const double center_score = Score(w, wavelength_m, center);
+  if (center_score > best_score) {  // never worse than where we started
+    best = center;
+    best_score = center_score;
   }
   if (score) *score = best_score;
   return WrapAngle(best);
 }
 
+namespace {
+
+// Vertex offset (in units of h) of the parabola through (-h, a), (0, b),
+// (h, c); false unless it is concave with the vertex inside [-h, h].
+bool ParabolaVertex(double a, double b, double c, double* offset) {
+  const double den = a - 2.0 * b + c;
+  if (!(den < 0.0)) return false;
+  *offset = 0.5 * (a - c) / den;
+  return std::abs(*offset) <= 1.0;
+}
+
+}  // namespace
+
+double AzimuthSearch::Refine(const Eigen::MatrixXcd& w, double wavelength_m, int g,
+                             const Eigen::VectorXd& grid_scores, double* score) const {
+  const int count = static_cast<int>(grid_.size());
+  const double center = grid_[static_cast<size_t>(g)];
+  int below = g - 1, above = g + 1;
+  if (full_circle_) {
+    below = (below + count) % count;
+    above = above % count;
+  } else if (below < 0 || above >= count) {
+    return GoldenRefine(w, wavelength_m, center, score);  // at a range end
+  }
+  double offset = 0.0;
+  if (!ParabolaVertex(grid_scores(below), grid_scores(g), grid_scores(above), &offset)) {
+    return GoldenRefine(w, wavelength_m, center, score);
+  }
+  const double first = center + offset * step_;
+  double best = first;
+  if (!NewtonStep(w, wavelength_m, first, &best) || std::abs(best - first) > 0.5 * step_ ||
+      (!full_circle_ && (best < lo_ || best > hi_))) {
+    return GoldenRefine(w, wavelength_m, center, score);
+  }
+  if (score) *score = Score(w, wavelength_m, best);
+  return WrapAngle(best);
+}
+
 double AzimuthSearch::Maximize(const Eigen::MatrixXcd& w, double wavelength_m, double* score) {
-  const Eigen::MatrixXcd& a = GridSteering(wavelength_m);
-  // s on the grid: column norms of W^H A (P x G).
-  const Eigen::RowVectorXd s = (w.adjoint() * a).colwise().squaredNorm();
+  const Eigen::VectorXd& s = GridScores(w, wavelength_m);
   Eigen::Index best = 0;
   s.maxCoeff(&best);
-  return Refine(w, wavelength_m, grid_[static_cast<size_t>(best)], score);
+  return Refine(w, wavelength_m, static_cast<int>(best), s, score);
 }
 
 }  // namespace viwid::csi

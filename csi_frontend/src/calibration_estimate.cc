@@ -1,9 +1,9 @@
 #include "viwid/csi/calibration_estimate.h"
 
+#include <algorithm>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
-
+#include "viwid/csi/hermitian_eigen.h"
 #include "viwid/csi/packet_check.h"
 #include "viwid/csi/pcab.h"
 #include "viwid/csi/subcarriers.h"
@@ -77,7 +77,7 @@ CalibrationEstimate EstimateCalibration(const ArrayGeometry& array,
   Eigen::MatrixXcd sum = Eigen::MatrixXcd::Zero(m, k_count);
   std::vector<Eigen::MatrixXcd> per_group;  // corrections, for the spread
   std::vector<double> weights;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver(m);
+  HermitianEigen solver;
   for (const Group& g : groups) {
     Eigen::MatrixXcd c_group(m, k_count);
     double weight = 0.0;
@@ -88,13 +88,12 @@ CalibrationEstimate EstimateCalibration(const ArrayGeometry& array,
         PacketCovariance(*g.packets[i], g.infos[i], nullptr, &ri);
         r += ri;
       }
-      solver.compute(r);
       Eigen::VectorXcd c;
-      ok = solver.info() == Eigen::Success &&
-           CorrectionFromEigenvector(solver.eigenvectors().col(m - 1),
+      ok = solver.Compute(r) &&
+           CorrectionFromEigenvector(solver.vectors().col(m - 1),
                                      array.Steering(g.azimuth, g.wavelength), &c);
       if (ok) c_group.col(0) = c;
-      weight = ok ? EigenQuality(solver.eigenvalues()) : 0.0;
+      weight = ok ? EigenQuality(solver.values()) : 0.0;
     } else {
       // One covariance per subcarrier over the group's packets and streams.
       std::vector<Eigen::MatrixXcd> r(static_cast<size_t>(k_count), Eigen::MatrixXcd::Zero(m, m));
@@ -108,16 +107,23 @@ CalibrationEstimate EstimateCalibration(const ArrayGeometry& array,
           }
         }
       }
+      // Pool neighbours: pooled[j] = sum of r over [j - w, j + w] (prefix sums).
+      const int w = std::max(0, options.subcarrier_pooling);
+      std::vector<Eigen::MatrixXcd> prefix(static_cast<size_t>(k_count) + 1, Eigen::MatrixXcd::Zero(m, m));
+      for (int j = 0; j < k_count; ++j) prefix[static_cast<size_t>(j) + 1] = prefix[static_cast<size_t>(j)] + r[static_cast<size_t>(j)];
+      for (int j = 0; j < k_count; ++j) {
+        const int lo = std::max(0, j - w), hi = std::min(k_count, j + w + 1);
+        r[static_cast<size_t>(j)] = prefix[static_cast<size_t>(hi)] - prefix[static_cast<size_t>(lo)];
+      }
       const double fc = kSpeedOfLight / g.wavelength;
       for (int j = 0; j < k_count && ok; ++j) {
-        solver.compute(r[static_cast<size_t>(j)]);
         const double lambda_k = kSpeedOfLight / (fc + (*table)[j] * kSubcarrierSpacingHz);
         Eigen::VectorXcd c;
-        ok = solver.info() == Eigen::Success &&
-             CorrectionFromEigenvector(solver.eigenvectors().col(m - 1),
+        ok = solver.Compute(r[static_cast<size_t>(j)]) &&
+             CorrectionFromEigenvector(solver.vectors().col(m - 1),
                                        array.Steering(g.azimuth, lambda_k), &c);
         if (ok) c_group.col(j) = c;
-        weight += ok ? EigenQuality(solver.eigenvalues()) / k_count : 0.0;
+        weight += ok ? EigenQuality(solver.values()) / k_count : 0.0;
       }
     }
     if (!ok || !(weight > 0.0)) continue;

@@ -40,8 +40,7 @@ struct Fft2dEstimator::Plan {
 Fft2dEstimator::Fft2dEstimator(const ArrayGeometry& array, const EstimatorOptions& options)
     : search_(array, options.grid_step_rad, options.refine_tolerance_rad),
       options_(options),
-      num_antennas_(array.num_antennas()),
-      solver_(array.num_antennas()) {}
+      num_antennas_(array.num_antennas()) {}
 
 Fft2dEstimator::~Fft2dEstimator() = default;
 
@@ -144,12 +143,10 @@ std::optional<BearingEstimate> Fft2dEstimator::Estimate(const WindowView& w) {
   Eigen::MatrixXcd wcols(num_antennas_, static_cast<Eigen::Index>(used));
   for (size_t i = 0; i < used; ++i) wcols.col(static_cast<Eigen::Index>(i)) = profiles_[i].col(t_best);
   BearingEstimate e;
-  e.azimuth_rad = search_.Refine(wcols, w.wavelength_m, search_.grid()[static_cast<size_t>(g_best)]);
+  const Eigen::VectorXd grid_scores = power_.col(t_best);
+  e.azimuth_rad = search_.Refine(wcols, w.wavelength_m, static_cast<int>(g_best), grid_scores);
   last_delay_s_ = plan.delay[static_cast<size_t>(t_best)];
-  if (w.covariance && w.covariance->allFinite()) {
-    solver_.compute(*w.covariance, Eigen::EigenvaluesOnly);
-    e.quality = solver_.info() == Eigen::Success ? EigenQuality(solver_.eigenvalues()) : 0.0;
-  }
+  if (w.covariance && eigen_.Compute(*w.covariance, false)) e.quality = EigenQuality(eigen_.values());
   return e;
 }
 

@@ -8,16 +8,14 @@ namespace viwid::csi {
 
 MusicEstimator::MusicEstimator(const ArrayGeometry& array, const EstimatorOptions& options)
     : search_(array, options.grid_step_rad, options.refine_tolerance_rad),
-      threshold_(options.music_signal_threshold),
-      solver_(array.num_antennas()) {}
+      threshold_(options.music_signal_threshold) {}
 
 std::optional<BearingEstimate> MusicEstimator::Estimate(const WindowView& w) {
   if (!w.covariance || w.packet_count <= 0 || !(w.wavelength_m > 0.0)) return std::nullopt;
   const Eigen::MatrixXcd& r = *w.covariance;
   if (!(r.real().trace() > 0.0) || !r.allFinite()) return std::nullopt;
-  solver_.compute(r, Eigen::ComputeEigenvectors);
-  if (solver_.info() != Eigen::Success) return std::nullopt;
-  const Eigen::VectorXd& ev = solver_.eigenvalues();
+  if (!eigen_.Compute(r)) return std::nullopt;
+  const Eigen::VectorXd& ev = eigen_.values();
   const Eigen::Index m = r.rows();
   const double lmax = ev(m - 1);
   int p = 0;
@@ -25,7 +23,7 @@ std::optional<BearingEstimate> MusicEstimator::Estimate(const WindowView& w) {
   p = std::clamp(p, 1, static_cast<int>(std::max<Eigen::Index>(1, m - 1)));
   last_sources_ = p;
   BearingEstimate e;
-  e.azimuth_rad = search_.Maximize(solver_.eigenvectors().rightCols(p), w.wavelength_m);
+  e.azimuth_rad = search_.Maximize(eigen_.vectors().rightCols(p), w.wavelength_m);
   e.quality = EigenQuality(ev);
   return e;
 }

@@ -53,10 +53,13 @@ PacketResult CheckPacket(const CsiPacket& p, int expected_rx, PacketInfo* info) 
   // Every value finite, and not all zero (one vectorized pass each).
   const Eigen::Map<const Eigen::ArrayXf> v(reinterpret_cast<const float*>(p.h.data()),
                                            static_cast<Eigen::Index>(2 * p.h.size()));
-  if (!std::isfinite(p.rssi_dbm) || !std::isfinite(p.center_frequency_hz) || !v.allFinite()) {
+  // (v * 0).sum() is 0 unless some value is inf or NaN; both reductions
+  // vectorize (Eigen's allFinite()/all() do not, and cost more than R_i).
+  if (!std::isfinite(p.rssi_dbm) || !std::isfinite(p.center_frequency_hz) ||
+      (v * 0.0f).sum() != 0.0f) {
     return PacketResult::kNonFinite;
   }
-  if ((v == 0.0f).all()) return PacketResult::kAllZero;
+  if (v.abs().maxCoeff() == 0.0f) return PacketResult::kAllZero;
   double fc = p.center_frequency_hz;
   if (fc != 0.0) {
     if (fc < 1e9 || fc > 10e9) return PacketResult::kUnknownChannel;
@@ -104,6 +107,39 @@ void BuildCsiMatrix(const CsiPacket& p, const PacketInfo& info, const Calibratio
   out->center_frequency_hz = info.center_frequency_hz;
 }
 
+namespace {
+
+// Four antennas, one stream: the floats of subcarrier n are the column
+// g_n = (re x_0, im x_0, ..., re x_3, im x_3) of a column-major 8 x N real
+// matrix. A = sum_n g_n g_n^T (8 x 8, real, one vectorized column update per
+// entry of g_n) holds R: with x_m = a + jb, x_m' = c + jd,
+//   x_m conj(x_m') = (ac + bd) + j (bc - ad)
+//   R(m, m') = A(2m, 2m') + A(2m+1, 2m'+1) + j (A(2m+1, 2m') - A(2m, 2m'+1)).
+// About 1.7x faster than the complex product in csi_bench.
+void Covariance4(const std::complex<float>* h, int n, Eigen::MatrixXcd* r) {
+  using Col8 = Eigen::Matrix<float, 8, 1>;
+  Col8 acc[8];
+  for (Col8& c : acc) c.setZero();
+  const float* f = reinterpret_cast<const float*>(h);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Map<const Col8> g(f + 8 * j);
+    for (int k = 0; k < 8; ++k) acc[k] += g * g(k);
+  }
+  r->resize(4, 4);
+  for (int m = 0; m < 4; ++m) {
+    for (int q = 0; q < 4; ++q) {
+      (*r)(m, q) = std::complex<double>(acc[2 * q](2 * m) + acc[2 * q + 1](2 * m + 1),
+                                        acc[2 * q](2 * m + 1) - acc[2 * q + 1](2 * m));
+    }
+  }
+}
+
+// Up to 16 x 16 without heap allocation.
+using SmallCovariance =
+    Eigen::Matrix<std::complex<float>, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRxAntennas, kMaxRxAntennas>;
+
+}  // namespace
+
 void PacketCovariance(const CsiPacket& p, const PacketInfo& info, const Calibration* cal,
                       Eigen::MatrixXcd* r) {
   const int m = info.num_rx, n = info.num_subcarriers, s_count = info.num_tx;
@@ -112,21 +148,20 @@ void PacketCovariance(const CsiPacket& p, const PacketInfo& info, const Calibrat
   if (cal && cal->per_subcarrier()) {
     CsiMatrix x;
     BuildCsiMatrix(p, info, cal, false, &x);
-    Eigen::MatrixXcf rf = Eigen::MatrixXcf::Zero(m, m);
-    rf.selfadjointView<Eigen::Lower>().rankUpdate(x.h);
-    *r = rf.selfadjointView<Eigen::Lower>().toDenseMatrix().cast<std::complex<double>>();
+    SmallCovariance rf = x.h * x.h.adjoint();
+    *r = rf.cast<std::complex<double>>();
     return;
   }
-  Eigen::MatrixXcf rf = Eigen::MatrixXcf::Zero(m, m);
-  if (s_count == 1) {
-    const Eigen::Map<const Eigen::MatrixXcf> x(p.h.data(), m, n);
-    rf.selfadjointView<Eigen::Lower>().rankUpdate(x);
+  if (m == 4 && s_count == 1) {
+    Covariance4(p.h.data(), n, r);
   } else {
+    SmallCovariance rf = SmallCovariance::Zero(m, m);
     for (int s = 0; s < s_count; ++s) {
-      rf.selfadjointView<Eigen::Lower>().rankUpdate(StreamView(p, m, n, s_count, s));
+      const ConstStreamMap x = StreamView(p, m, n, s_count, s);
+      rf.noalias() += x * x.adjoint();
     }
+    *r = rf.cast<std::complex<double>>();
   }
-  *r = rf.selfadjointView<Eigen::Lower>().toDenseMatrix().cast<std::complex<double>>();
   if (cal) {
     const Eigen::VectorXcd& c = cal->gains().col(0);
     *r = c.asDiagonal() * (*r) * c.conjugate().asDiagonal();

@@ -11,20 +11,18 @@ double EigenQuality(const Eigen::VectorXd& ev) {
 }
 
 PcabEstimator::PcabEstimator(const ArrayGeometry& array, const EstimatorOptions& options)
-    : search_(array, options.grid_step_rad, options.refine_tolerance_rad),
-      solver_(array.num_antennas()) {}
+    : search_(array, options.grid_step_rad, options.refine_tolerance_rad) {}
 
 std::optional<BearingEstimate> PcabEstimator::Estimate(const WindowView& w) {
   if (!w.covariance || w.packet_count <= 0 || !(w.wavelength_m > 0.0)) return std::nullopt;
   const Eigen::MatrixXcd& r = *w.covariance;
   if (!(r.real().trace() > 0.0) || !r.allFinite()) return std::nullopt;
   // Sorted Hermitian eigen-solve; eigenvalues ascending, so U is the last column.
-  solver_.compute(r, Eigen::ComputeEigenvectors);
-  if (solver_.info() != Eigen::Success) return std::nullopt;
+  if (!eigen_.Compute(r)) return std::nullopt;
   const Eigen::Index m = r.rows();
   BearingEstimate e;
-  e.azimuth_rad = search_.Maximize(solver_.eigenvectors().col(m - 1), w.wavelength_m);
-  e.quality = EigenQuality(solver_.eigenvalues());
+  e.azimuth_rad = search_.Maximize(eigen_.vectors().col(m - 1), w.wavelength_m);
+  e.quality = EigenQuality(eigen_.values());
   return e;
 }
 

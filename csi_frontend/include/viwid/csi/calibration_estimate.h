@@ -26,6 +26,10 @@ struct CalibrationSample {
 
 struct CalibrationEstimateOptions {
   bool per_subcarrier = false;        // one gain per antenna x subcarrier
+  // Per-subcarrier mode: each subcarrier's covariance is pooled with this
+  // many table neighbours on each side (multipath decorrelates across
+  // frequency; receive-chain responses vary slowly).
+  int subcarrier_pooling = 8;
   // Consecutive samples of one transmitter whose true bearings agree within
   // this tolerance are pooled into one covariance (averages out multipath).
   double group_tolerance_rad = 0.5 * kPi / 180.0;

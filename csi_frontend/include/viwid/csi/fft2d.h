@@ -19,10 +19,10 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "viwid/csi/azimuth_search.h"
 #include "viwid/csi/bearing_estimator.h"
+#include "viwid/csi/hermitian_eigen.h"
 
 namespace viwid::csi {
 
@@ -48,7 +48,7 @@ class Fft2dEstimator : public BearingEstimator {
   std::unique_ptr<Plan> plan_;
   std::vector<Eigen::MatrixXcd> profiles_;  // per packet-stream, reused
   Eigen::MatrixXd power_;                   // G x T
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver_;
+  HermitianEigen eigen_;
   double last_delay_s_ = 0.0;
 };
 

@@ -6,10 +6,9 @@
 // 1 <= P <= M-1). With P = 1 the result equals PCAB's.
 #pragma once
 
-#include <Eigen/Eigenvalues>
-
 #include "viwid/csi/azimuth_search.h"
 #include "viwid/csi/bearing_estimator.h"
+#include "viwid/csi/hermitian_eigen.h"
 
 namespace viwid::csi {
 
@@ -22,7 +21,7 @@ class MusicEstimator : public BearingEstimator {
  private:
   AzimuthSearch search_;
   double threshold_;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver_;
+  HermitianEigen eigen_;
   int last_sources_ = 0;
 };
 

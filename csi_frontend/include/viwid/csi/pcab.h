@@ -4,10 +4,9 @@
 // (shared by all antennas), so no sanitization is needed.
 #pragma once
 
-#include <Eigen/Eigenvalues>
-
 #include "viwid/csi/azimuth_search.h"
 #include "viwid/csi/bearing_estimator.h"
+#include "viwid/csi/hermitian_eigen.h"
 
 namespace viwid::csi {
 
@@ -18,7 +17,7 @@ class PcabEstimator : public BearingEstimator {
 
  private:
   AzimuthSearch search_;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver_;
+  HermitianEigen eigen_;
 };
 
 // lambda_max / sum(lambda) of ascending eigenvalues (negatives from

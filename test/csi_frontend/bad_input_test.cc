@@ -1,0 +1,165 @@
+// Every kind of bad input is rejected with its reason and counted; nothing
+// crashes.
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+#include "viwid/csi/packet_check.h"
+
+namespace viwid::csi {
+namespace {
+
+CsiPacket Good() {
+  const sim::ChannelSimulator simulator(sim::RadioConfig{}, sim::Impairments{});
+  std::mt19937_64 rng(1);
+  CsiPacket p = simulator.Packet(ArrayGeometry::Square19mm(), testing::SinglePath(0.5), 30.0, 1000, rng);
+  p.rssi_dbm = -40.0;
+  return p;
+}
+
+PacketResult Submit(const CsiPacket& p) {
+  Frontend f(testing::OnDemand(), ArrayGeometry::Square19mm());
+  const PacketResult r = f.AddPacket(p).result;
+  EXPECT_EQ(f.counters().count(r), 1u);
+  EXPECT_EQ(f.counters().packets, 1u);
+  return r;
+}
+
+TEST(BadInput, TheGoodPacketIsAccepted) { EXPECT_EQ(Submit(Good()), PacketResult::kAccepted); }
+
+TEST(BadInput, WrongDimensions) {
+  CsiPacket p = Good();
+  p.num_rx = 3;  // the array has 4
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.num_tx = 0;
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.num_tx = 9;
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.h.pop_back();  // not a multiple of M * S
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.h.resize(p.h.size() - 4);  // one subcarrier fewer than the list
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.subcarriers.clear();
+  p.h.resize(4 * 100);  // no list and no standard table of 100 tones
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  std::swap(p.subcarriers[3], p.subcarriers[4]);  // unsorted subcarrier list
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.subcarriers[1] = p.subcarriers[0];  // duplicate subcarrier
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+  p = Good();
+  p.subcarriers.back() = 500;  // outside the 80 MHz FFT
+  EXPECT_EQ(Submit(p), PacketResult::kBadDimensions);
+}
+
+TEST(BadInput, EmptyAndAllZero) {
+  CsiPacket p = Good();
+  p.h.clear();
+  EXPECT_EQ(Submit(p), PacketResult::kEmpty);
+  p = Good();
+  for (auto& v : p.h) v = 0.0f;
+  EXPECT_EQ(Submit(p), PacketResult::kAllZero);
+}
+
+TEST(BadInput, NonFinite) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const std::complex<float> bad : {std::complex<float>(nan, 0), std::complex<float>(0, inf),
+                                        std::complex<float>(-inf, 1)}) {
+    CsiPacket p = Good();
+    p.h[17] = bad;
+    EXPECT_EQ(Submit(p), PacketResult::kNonFinite);
+  }
+  CsiPacket p = Good();
+  p.rssi_dbm = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(Submit(p), PacketResult::kNonFinite);
+  p = Good();
+  p.center_frequency_hz = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(Submit(p), PacketResult::kNonFinite);
+}
+
+TEST(BadInput, UnknownBandwidthAndChannel) {
+  CsiPacket p = Good();
+  p.bandwidth = Bandwidth::kUnknown;
+  EXPECT_EQ(Submit(p), PacketResult::kUnknownBandwidth);
+  p = Good();
+  p.channel = 200;
+  EXPECT_EQ(Submit(p), PacketResult::kUnknownChannel);
+  p = Good();
+  p.channel = 0;
+  EXPECT_EQ(Submit(p), PacketResult::kUnknownChannel);
+  p = Good();
+  p.channel = 0;
+  p.center_frequency_hz = 50e6;  // not a WiFi carrier
+  EXPECT_EQ(Submit(p), PacketResult::kUnknownChannel);
+  p = Good();
+  p.channel = 0;
+  p.center_frequency_hz = 5210e6;  // an explicit carrier needs no channel number
+  EXPECT_EQ(Submit(p), PacketResult::kAccepted);
+}
+
+TEST(BadInput, UnsortedOrDuplicateTimestampsPerTransmitter) {
+  Frontend f(testing::OnDemand(), ArrayGeometry::Square19mm());
+  CsiPacket p = Good();
+  p.t_ns = 5000;
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kTimestampNotIncreasing);  // duplicate
+  p.t_ns = 4000;
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kTimestampNotIncreasing);  // older
+  CsiPacket other = Good();
+  other.transmitter = "another";
+  other.t_ns = 4000;  // other transmitters keep their own order
+  EXPECT_EQ(f.AddPacket(other).result, PacketResult::kAccepted);
+  p.t_ns = 6000;
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  EXPECT_EQ(f.counters().count(PacketResult::kTimestampNotIncreasing), 2u);
+  EXPECT_EQ(f.counters().accepted, 3u);
+}
+
+TEST(BadInput, TooManyTransmitters) {
+  FrontendOptions o = testing::OnDemand();
+  o.max_transmitters = 2;
+  o.transmitter_idle_s = 1.0;
+  Frontend f(o, ArrayGeometry::Square19mm());
+  CsiPacket p = Good();
+  for (const char* id : {"a", "b"}) {
+    p.transmitter = id;
+    EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  }
+  p.transmitter = "c";
+  p.t_ns += 500'000'000;  // a and b silent for 0.5 s only
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kTooManyTransmitters);
+  EXPECT_EQ(f.num_transmitters(), 2u);
+  p.t_ns += 1'000'000'000;  // now idle beyond 1 s: the idlest makes room
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  EXPECT_EQ(f.num_transmitters(), 2u);
+  EXPECT_EQ(f.counters().transmitters_dropped, 1u);
+  EXPECT_EQ(f.counters().count(PacketResult::kTooManyTransmitters), 1u);
+}
+
+TEST(BadInput, ReasonsHaveNames) {
+  for (size_t i = 0; i < kNumPacketResults; ++i) {
+    EXPECT_STRNE(ToString(static_cast<PacketResult>(i)), "unknown") << i;
+  }
+  EXPECT_STREQ(ToString(PacketResult::kLowRssi), "low_rssi");
+}
+
+TEST(BadInput, CheckPacketFillsTheInfo) {
+  PacketInfo info;
+  CsiPacket p = Good();
+  p.subcarriers.clear();  // the standard 80 MHz data table by size
+  ASSERT_EQ(CheckPacket(p, 4, &info), PacketResult::kAccepted);
+  EXPECT_EQ(info.num_subcarriers, 234);
+  EXPECT_EQ(info.subcarriers->front(), -122);
+  EXPECT_DOUBLE_EQ(info.center_frequency_hz, 5210e6);
+}
+
+}  // namespace
+}  // namespace viwid::csi
