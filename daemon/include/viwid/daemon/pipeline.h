@@ -61,6 +61,11 @@ class Pipeline {
   std::vector<est::ApEstimate> ApMap() const;
   void LoadApMap(const std::vector<est::ApEstimate>& aps);
   est::EstimatorStats Stats() const;
+  // The estimator's optimized keyframe poses in the window, oldest first
+  // (`viwid run --smoothed-output` keeps each keyframe's last value).
+  std::vector<std::pair<int64_t, Eigen::Isometry3d>> WindowPoses() const {
+    return estimator_->WindowPoses();
+  }
 
   size_t reorder_depth() const { return buffer_.size(); }
   int64_t last_sensor_time_ns() const { return ordering_.newest_odometry_ns(); }
