@@ -66,29 +66,33 @@ inline std::vector<Trial> MakeSet(const SetConfig& c) {
   return set;
 }
 
-// Absolute error (degrees) of the bearing of each trial's window; the last
-// `window_packets` packets of the window are used (1 = single packet).
+// Absolute errors (degrees). window_packets > 1: one bearing per trial from
+// the last window_packets packets of its window. window_packets == 1: one
+// bearing per packet (per-packet estimators, P2SLAM style), all of them.
 inline std::vector<double> Errors(const SetConfig& c, const std::vector<Trial>& set,
                                   Algorithm algorithm, int window_packets,
-                                  Fft2dPeak peak = Fft2dPeak::kStrongest) {
+                                  Fft2dPeak peak = Fft2dPeak::kStrongest,
+                                  double music_threshold = 0.5) {
   FrontendOptions o;
   o.algorithm = algorithm;
   o.min_window_packets = 1;
   o.max_window_packets = window_packets;
   o.window_s = 10.0;
   o.min_rssi_dbm = -200.0;
-  o.emit_rate_hz = 1e-3;  // bearings only on request
+  o.emit_rate_hz = window_packets == 1 ? 0.0 : 1e-3;  // every packet, or on request
   o.estimator.fft2d_peak = peak;
+  o.estimator.music_signal_threshold = music_threshold;
   std::vector<double> errors;
+  auto record = [&](const std::optional<Bearing>& b, double truth) {
+    errors.push_back(b ? std::abs(WrapAngle(b->azimuth_rad - truth)) * 180.0 / kPi : 180.0);
+  };
   for (const Trial& trial : set) {
     Frontend f(o, SetArray(c));
-    for (const CsiPacket& p : trial.packets) f.AddPacket(p);
-    const std::optional<Bearing> b = f.EstimateNow(trial.packets.front().transmitter);
-    if (!b) {
-      errors.push_back(180.0);
-      continue;
+    for (const CsiPacket& p : trial.packets) {
+      const AddResult r = f.AddPacket(p);
+      if (window_packets == 1) record(r.bearing, trial.true_azimuth_rad);
     }
-    errors.push_back(std::abs(WrapAngle(b->azimuth_rad - trial.true_azimuth_rad)) * 180.0 / kPi);
+    if (window_packets != 1) record(f.EstimateNow(trial.packets.front().transmitter), trial.true_azimuth_rad);
   }
   return errors;
 }

@@ -27,7 +27,7 @@ struct EstimatorOptions {
   double fft2d_max_delay_s = 400e-9;        // scanned delays |tau| <= this; <= 0: all bins
   // MUSIC: signal subspace = eigenvalues >= threshold * lambda1, at least 1,
   // at most M-1 (with 1 source MUSIC's peak equals PCAB's).
-  double music_signal_threshold = 0.1;
+  double music_signal_threshold = 0.5;
 };
 
 // One transmitter's window as the estimators see it.

@@ -3,7 +3,10 @@
 // eigen-solve. Because |a_m| = 1, || E_n^H a ||^2 = M - || E_s^H a ||^2, so
 // its peak is the maximum of || E_s^H a ||^2 over the signal subspace E_s
 // (P eigenvectors with lambda >= music_signal_threshold * lambda_max,
-// 1 <= P <= M-1). With P = 1 the result equals PCAB's.
+// 1 <= P <= M-1). With P = 1 the result equals PCAB's. The default
+// threshold 0.5 is the best of 0.1 / 0.25 / 0.5 in csi_accuracy: with four
+// antennas and 4..7 paths the covariance is nearly full rank, and smaller
+// thresholds give arbitrary peaks (90th percentile > 100 deg).
 #pragma once
 
 #include "viwid/csi/azimuth_search.h"
