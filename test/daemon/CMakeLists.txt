@@ -18,10 +18,22 @@ target_link_libraries(viwid_daemon_test_harness PUBLIC viwid_proto cppzmq GTest:
 target_compile_definitions(viwid_daemon_test_harness PRIVATE VIWIDD_PATH="$<TARGET_FILE:viwidd>")
 add_dependencies(viwid_daemon_test_harness viwidd)
 set(VIWID_DAEMON_PROCESS_TESTS
-  daemon_lifecycle_test)
+  daemon_lifecycle_test
+  daemon_bad_input_test)
 foreach(t ${VIWID_DAEMON_PROCESS_TESTS})
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_io GTest::gtest_main
                         viwid_warnings)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 endforeach()
+
+# Simulated robot input (viwid_sim + viwid_channel_sim) for tests and the bench.
+add_library(viwid_daemon_sim_feed STATIC sim_feed.cc)
+target_link_libraries(viwid_daemon_sim_feed PUBLIC viwid_sim viwid_channel_sim viwid_proto
+                      PRIVATE viwid_warnings)
+target_include_directories(viwid_daemon_sim_feed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(daemon_pipeline_test pipeline_test.cc)
+target_link_libraries(daemon_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim_feed
+                      viwid_daemon_test_harness viwid_io GTest::gtest_main viwid_warnings)
+gtest_discover_tests(daemon_pipeline_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
