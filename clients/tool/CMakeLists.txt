@@ -1,18 +1,53 @@
-# The `viwid` command-line tool. Its logic lives in viwid_tool_core (a static
-# library the tests link); main.cc only dispatches to the subcommands.
-set(VIWID_TOOL_CORE_SRCS
+# The `viwid` command-line tool. Its logic, including every subcommand, lives
+# in viwid_tool_core (a static library the tests link); main.cc only calls
+# RunCommand.
+
+# The plot script, compiled in as a string (no data file to install or find).
+set(VIWID_PLOT_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/plots/viwid_plots.py)
+set(VIWID_PLOT_CC ${CMAKE_CURRENT_BINARY_DIR}/plot_script.cc)
+add_custom_command(OUTPUT ${VIWID_PLOT_CC}
+  COMMAND ${CMAKE_COMMAND} -DIN=${VIWID_PLOT_SCRIPT} -DOUT=${VIWID_PLOT_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
+  DEPENDS ${VIWID_PLOT_SCRIPT} ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
+  COMMENT "Embedding the plot script"
+  VERBATIM)
+
+add_library(viwid_tool_core STATIC
   src/ap_map_io.cc
   src/args.cc
   src/bearings_csv.cc
+  src/cmd_calibrate.cc
+  src/cmd_eval.cc
+  src/cmd_import.cc
+  src/cmd_map.cc
+  src/cmd_record.cc
+  src/cmd_replay.cc
+  src/cmd_run.cc
+  src/cmd_simulate.cc
+  src/cmd_status.cc
+  src/commands.cc
+  src/convert.cc
+  src/daemon_options.cc
   src/eval.cc
   src/eval_report.cc
+  src/flow_control.cc
+  src/importer.cc
   src/json.cc
   src/npy.cc
   src/npz.cc
+  src/npz_csi.cc
+  src/offline_run.cc
+  src/plots.cc
+  src/progress.cc
+  src/simulate.cc
   src/text.cc
-  src/tum.cc)
-add_library(viwid_tool_core STATIC ${VIWID_TOOL_CORE_SRCS})
+  src/tum.cc
+  ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
-  PUBLIC viwid_io viwid_proto Eigen3::Eigen
+  PUBLIC viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_csi Eigen3::Eigen
   PRIVATE PkgConfig::LIBZIP viwid_warnings)
+
+add_executable(viwid src/main.cc)
+target_link_libraries(viwid PRIVATE viwid_tool_core viwid_warnings)
+install(TARGETS viwid RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -57,12 +57,17 @@ TEST(Eval, UnalignedErrorsMatchHandValues) {
 TEST(Eval, InterpolatesGroundTruthBetweenSamples) {
   Trajectory est = {At(0, {0, 0, 0}), At(1, {1, 0, 0}), At(2, {2, 0, 0})};
   est[1].t_ns = kSec / 2;  // halfway between gt 0 and 1: gt (0.5, 0, 0), error 0.5 m
-  const TrajectoryResult r = EvaluateTrajectory(Line(), est);
+  EvalOptions o;
+  o.max_gap_s = 1.5;  // the ground truth is 1 s apart
+  const TrajectoryResult r = EvaluateTrajectory(Line(), est, o);
   EXPECT_EQ(r.matched, 3u);
   EXPECT_NEAR(r.unaligned.errors.trans_m[1], 0.5, 1e-12);
   // Outside the ground truth's span: not matched.
   est.push_back(At(9, {9, 0, 0}));
-  EXPECT_EQ(EvaluateTrajectory(Line(), est).matched, 3u);
+  EXPECT_EQ(EvaluateTrajectory(Line(), est, o).matched, 3u);
+  // A ground-truth gap wider than max_gap_s is not interpolated across.
+  o.max_gap_s = 0.5;
+  EXPECT_THROW(EvaluateTrajectory(Line(), est, o), InputError);
 }
 
 TEST(Eval, Se3AlignmentRecoversAKnownRotationAndTranslation) {

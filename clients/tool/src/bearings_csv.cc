@@ -75,7 +75,7 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
       ++rep.out_of_order;
       if (rep.first_out_of_order_line == 0) rep.first_out_of_order_line = lineno;
     }
-    last_t = std::max(last_t, b.t_ns);
+    last_t = b.t_ns;
     out.push_back(std::move(b));
   }
   if (!header_seen) throw InputError(name, lineno == 0 ? 1 : lineno, "empty file: no header");

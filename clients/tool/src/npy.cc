@@ -211,7 +211,7 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& name) {
   NpyArray a;
   HeaderParser(header, name).Parse(&descr, &fortran, &a.shape);
   if (fortran) throw InputError(name + ": Fortran-order arrays are not supported");
-  if (descr.size() < 3 || (descr[0] != '<' && descr[0] != '|' && descr[0] != '=')) {
+  if (descr.size() < 2 || (descr[0] != '<' && descr[0] != '|' && descr[0] != '=')) {
     throw InputError(name + ": dtype '" + descr + "' is not little-endian or byte-order free");
   }
   a.kind = descr[1];
@@ -222,15 +222,33 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& name) {
     }
     count = count * 10 + static_cast<size_t>(descr[k] - '0');
   }
-  bool ok = false;
+  bool ok = count > 0;
   switch (a.kind) {
-    case 'f': ok = count == 4 || count == 8; a.item_size = count; break;
-    case 'c': ok = count == 8 || count == 16; a.item_size = count; break;
-    case 'i': case 'u': ok = count == 1 || count == 2 || count == 4 || count == 8; a.item_size = count; break;
-    case 'b': ok = count == 1; a.item_size = 1; break;
-    case 'S': ok = count >= 1; a.item_size = count; break;
-    case 'U': ok = count >= 1; a.item_size = 4 * count; break;
-    default: ok = false;  // 'O' (pickled objects), 'V', 'M', ... refused
+    case 'f':
+      ok = count == 4 || count == 8;
+      a.item_size = count;
+      break;
+    case 'c':
+      ok = count == 8 || count == 16;
+      a.item_size = count;
+      break;
+    case 'i':
+    case 'u':
+      ok = count == 1 || count == 2 || count == 4 || count == 8;
+      a.item_size = count;
+      break;
+    case 'b':
+      ok = count == 1;
+      a.item_size = 1;
+      break;
+    case 'S':
+      a.item_size = count;
+      break;
+    case 'U':
+      a.item_size = 4 * count;
+      break;
+    default:
+      ok = false;  // 'O' (pickled objects), 'V', 'M', ... refused
   }
   if (!ok) throw InputError(name + ": unsupported dtype '" + descr + "'");
   // Overflow-safe product of the shape times the item size.

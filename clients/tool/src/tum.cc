@@ -90,7 +90,7 @@ Trajectory ParseTum(const std::string& text, const std::string& name, TumReadRep
       ++rep.out_of_order;
       if (rep.first_out_of_order_line == 0) rep.first_out_of_order_line = lineno;
     }
-    last_t = std::max(last_t, p.t_ns);
+    last_t = p.t_ns;
     out.push_back(p);
   }
   rep.lines = static_cast<size_t>(lineno);

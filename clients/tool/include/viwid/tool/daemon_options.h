@@ -1,0 +1,23 @@
+// Options every subcommand that talks to a daemon shares: which daemon
+// (--endpoint, or the endpoints a daemon started with --config binds, or the
+// defaults), and how long to wait.
+#pragma once
+
+#include <string>
+
+#include "viwid/client/endpoints.h"
+#include "viwid/tool/args.h"
+
+namespace viwid::tool {
+
+// Adds --endpoint (with `endpoint_help` naming which socket), --config and
+// --timeout-ms.
+void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help);
+// The daemon's endpoints: --config's if given, else the defaults.
+client::Endpoints DaemonEndpoints(const ArgParser& p);
+// --endpoint if given, else `fallback` (one of DaemonEndpoints()).
+std::string EndpointOr(const ArgParser& p, const std::string& fallback);
+client::SocketOptions DaemonSocketOptions(const ArgParser& p);
+int TimeoutMs(const ArgParser& p);
+
+}  // namespace viwid::tool

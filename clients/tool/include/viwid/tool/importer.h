@@ -1,0 +1,37 @@
+// `viwid import`: plain files from a user's robot into one recording —
+// odometry (TUM), bearings (CSV) and raw CSI (.npz), merged in time order.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "viwid/tool/npz_csi.h"
+#include "viwid/v1/envelope.pb.h"
+#include "viwid/v1/sensors.pb.h"
+
+namespace viwid::tool {
+
+struct ImportOptions {
+  std::string odometry_tum;               // required
+  std::string bearings_csv;               // optional
+  std::vector<std::string> csi_npz;       // optional, any number
+  NpzCsiOptions csi;
+  v1::OdometrySource odometry_source = v1::ODOMETRY_SOURCE_OTHER;
+  std::string output;                     // the recording to write
+  std::string description;
+};
+
+struct ImportReport {
+  size_t odometry = 0, bearings = 0, csi = 0, records = 0;
+  std::vector<std::string> warnings;  // unsorted input, dropped duplicates, skipped packets, ...
+};
+
+// Reads every input, merges by sensor time (stable: odometry before bearings
+// before CSI at equal times) and writes the recording. Throws InputError
+// naming the file and line of the first malformed input.
+ImportReport Import(const ImportOptions& options);
+
+// The merge alone (what Import writes), for tests and other tools.
+std::vector<v1::Envelope> MergeByTime(std::vector<v1::Envelope> envelopes);
+
+}  // namespace viwid::tool

@@ -1,0 +1,37 @@
+// `viwid run`: a recording through the daemon's own Pipeline (reorder ->
+// translate -> CSI frontend -> estimator), in process and without sockets.
+// Every input passes the same checks as at the daemon's ingress and in the
+// same order, so the poses are the ones the daemon would have published.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "viwid/tool/tum.h"
+#include "viwid/v1/config.pb.h"
+#include "viwid/v1/estimates.pb.h"
+
+namespace viwid::tool {
+
+struct OfflineRunResult {
+  Trajectory online;    // one pose per accepted odometry message, as published
+  Trajectory smoothed;  // each keyframe's last fixed-lag estimate (when it left the window, or at the end)
+  v1::ApMap map;        // the final AP map
+  uint64_t inputs = 0;  // input messages read
+  uint64_t solves = 0;
+  double wall_s = 0.0;
+  std::map<std::string, uint64_t> rejected;  // "<kind>/<reason>", as the daemon counts
+};
+
+// Runs `recording` with `config` (the daemon's configuration). `map_file`, if
+// not empty, is an AP map file (save_map format) loaded first, as the daemon
+// loads its checkpoint. progress(done_bytes) is called now and then.
+// Throws std::runtime_error on an unusable config, recording or map file.
+OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig& config,
+                            const std::string& map_file = "",
+                            void (*progress)(uint64_t, void*) = nullptr,
+                            void* progress_arg = nullptr);
+
+}  // namespace viwid::tool

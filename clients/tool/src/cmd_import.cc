@@ -1,0 +1,59 @@
+// viwid import --odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R
+#include <iostream>
+
+#include "viwid/tool/args.h"
+#include "viwid/tool/commands.h"
+#include "viwid/tool/convert.h"
+#include "viwid/tool/importer.h"
+
+namespace viwid::tool {
+
+int CmdImport(int argc, char** argv) {
+  ArgParser p("import", "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R",
+              "Turns plain files from a robot into a viwid recording:\n"
+              "  odometry  TUM lines 't x y z qx qy qz qw' (t in seconds, odom <- body)\n"
+              "  bearings  CSV with header 't,ap_id,bearing_rad,rssi_dbm' (azimuth of the AP\n"
+              "            in the array frame, counter-clockwise from the array's +x)\n"
+              "  csi       WiROS-style .npz with H [packets, subcarriers, rx, tx], rssi, t\n"
+              "All inputs must share one clock. Unsorted inputs are sorted (and reported);\n"
+              "a malformed line stops the import with FILE:LINE and the reason.");
+  p.AddOption("odometry", "O.tum", "odometry in TUM format (required)");
+  p.AddOption("bearings", "B.csv", "bearings CSV");
+  p.AddMultiOption("csi", "F.npz", "raw CSI archive(s)");
+  p.AddOption("output", "R", "the recording to write (required)");
+  p.AddOption("odometry-source", "KIND", "vio, lio, wheel or other", "other");
+  p.AddOption("csi-ap", "ID", "AP identity for the CSI (default: the file's 'mac', else its name)");
+  p.AddOption("csi-channel", "N", "802.11 channel of the CSI (default: the file's 'chan')");
+  p.AddOption("csi-bandwidth", "MHZ", "20, 40 or 80 (default: the file's 'bw', else from H)");
+  p.AddOption("description", "TEXT", "free text stored in the recording header");
+  if (!p.Parse(argc, argv)) {
+    std::cout << p.Help();
+    return 0;
+  }
+  if (!p.Has("odometry")) throw UsageError("--odometry is required");
+  if (!p.Has("output")) throw UsageError("--output is required");
+  ImportOptions o;
+  o.odometry_tum = p.Get("odometry");
+  o.bearings_csv = p.Get("bearings");
+  o.csi_npz = p.GetAll("csi");
+  o.output = p.Get("output");
+  o.description = p.Get("description");
+  if (!ParseOdometrySource(p.Get("odometry-source"), &o.odometry_source)) {
+    throw UsageError("--odometry-source must be vio, lio, wheel or other");
+  }
+  o.csi.ap_id = p.Get("csi-ap");
+  if (p.Has("csi-channel")) o.csi.channel = static_cast<int>(p.GetInt("csi-channel"));
+  if (p.Has("csi-bandwidth")) {
+    o.csi.bandwidth_mhz = static_cast<int>(p.GetInt("csi-bandwidth"));
+    if (o.csi.bandwidth_mhz != 20 && o.csi.bandwidth_mhz != 40 && o.csi.bandwidth_mhz != 80) {
+      throw UsageError("--csi-bandwidth must be 20, 40 or 80");
+    }
+  }
+  const ImportReport r = Import(o);
+  for (const std::string& w : r.warnings) std::cerr << "viwid import: warning: " << w << "\n";
+  std::cout << "wrote " << o.output << ": " << r.records << " records (" << r.odometry
+            << " odometry, " << r.bearings << " bearings, " << r.csi << " CSI packets)\n";
+  return 0;
+}
+
+}  // namespace viwid::tool

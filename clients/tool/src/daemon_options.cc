@@ -1,0 +1,31 @@
+#include "viwid/tool/daemon_options.h"
+
+namespace viwid::tool {
+
+void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help) {
+  p.AddOption("endpoint", "URL", endpoint_help);
+  p.AddOption("config", "FILE", "the daemon's configuration file: use the endpoints it binds");
+  p.AddOption("timeout-ms", "MS", "how long to wait for the daemon per request", "2000");
+}
+
+client::Endpoints DaemonEndpoints(const ArgParser& p) {
+  return p.Has("config") ? client::EndpointsFromConfigFile(p.Get("config"))
+                         : client::DefaultEndpoints();
+}
+
+std::string EndpointOr(const ArgParser& p, const std::string& fallback) {
+  return p.Has("endpoint") ? p.Get("endpoint") : fallback;
+}
+
+client::SocketOptions DaemonSocketOptions(const ArgParser&) {
+  // CurveZMQ key options (issue 7) will be read here.
+  return client::SocketOptions{};
+}
+
+int TimeoutMs(const ArgParser& p) {
+  const int64_t t = p.GetInt("timeout-ms");
+  if (t <= 0 || t > 3600000) throw UsageError("--timeout-ms must be in 1..3600000");
+  return static_cast<int>(t);
+}
+
+}  // namespace viwid::tool
