@@ -225,6 +225,36 @@ bool WaitForTopic(Subscriber* sub, const std::string& topic, std::chrono::millis
   return false;
 }
 
+bool Replay(Producer* producer, Subscriber* sub, const std::vector<v1::Envelope>& envelopes,
+            size_t max_outstanding, std::vector<v1::PoseEstimate>* poses,
+            std::chrono::milliseconds tail_timeout) {
+  size_t odometry_sent = 0;
+  auto take = [&](std::chrono::milliseconds wait) {
+    auto m = sub->Receive(wait);
+    if (!m || m->first != "pose") return m.has_value();
+    v1::PoseEstimate p;
+    if (p.ParseFromString(m->second)) poses->push_back(std::move(p));
+    return true;
+  };
+  const size_t base = poses->size();
+  for (const auto& e : envelopes) {
+    if (!producer->Send(e)) return false;
+    if (e.has_odometry()) ++odometry_sent;
+    while (take(std::chrono::milliseconds(0))) {
+    }
+    const auto stall = std::chrono::steady_clock::now() + tail_timeout;
+    while (odometry_sent > poses->size() - base + max_outstanding) {
+      if (std::chrono::steady_clock::now() > stall) return false;
+      take(std::chrono::milliseconds(50));
+    }
+  }
+  const auto deadline = std::chrono::steady_clock::now() + tail_timeout;
+  while (poses->size() - base < odometry_sent && std::chrono::steady_clock::now() < deadline) {
+    take(std::chrono::milliseconds(50));
+  }
+  return poses->size() - base == odometry_sent;
+}
+
 v1::Envelope OdometryAt(int64_t t_ns, double x, double y, double yaw) {
   v1::Envelope e;
   auto* o = e.mutable_odometry();

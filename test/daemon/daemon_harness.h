@@ -95,6 +95,14 @@ class Subscriber {
 // `topic` (e.g. the 1 Hz "status") arrives, or `timeout` passes.
 bool WaitForTopic(Subscriber* sub, const std::string& topic, std::chrono::milliseconds timeout);
 
+// Sends `envelopes` in order as fast as the daemon takes them: never more
+// than `max_outstanding` odometry messages ahead of the poses received on
+// `sub` (subscribed to "pose"), so nothing is dropped. Collects every pose
+// (also those of the last messages, waiting up to `tail_timeout`).
+bool Replay(Producer* producer, Subscriber* sub, const std::vector<v1::Envelope>& envelopes,
+            size_t max_outstanding, std::vector<v1::PoseEstimate>* poses,
+            std::chrono::milliseconds tail_timeout = std::chrono::seconds(20));
+
 // Envelopes for tests.
 v1::Envelope OdometryAt(int64_t t_ns, double x, double y, double yaw);
 v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,

@@ -193,10 +193,13 @@ TEST(Pipeline, SameInputOrderGivesTheSameTrajectory) {
 
 TEST(Pipeline, BearingsBeatOdometryAlone) {
   testing::FeedOptions fo;
-  fo.duration_s = std::getenv("FEED_S") ? std::atof(std::getenv("FEED_S")) : 120;
-  fo.odometry_drift_scale = std::getenv("DRIFT") ? std::atof(std::getenv("DRIFT")) : 2.0;
-  fo.seed = std::getenv("SEED") ? std::atoi(std::getenv("SEED")) : 1;
-  fo.bearing_error_scale = std::getenv("BERR") ? std::atof(std::getenv("BERR")) : 1.0;
+  // Two minutes of wheel odometry at twice the preset's drift, bearings at
+  // 30% of the realistic error model (DESIGN §6): the estimator's accuracy on
+  // fully realistic errors is the estimator's benchmark, this checks that the
+  // pipeline delivers the information.
+  fo.duration_s = 120;
+  fo.odometry_drift_scale = 2.0;
+  fo.bearing_error_scale = 0.3;
   const testing::Feed feed = testing::MakeFeed(fo);
   DaemonCounters c;
   const RunResult r = RunFeed(feed, ConfigFor(feed), &c);
@@ -207,13 +210,13 @@ TEST(Pipeline, BearingsBeatOdometryAlone) {
   RecordProperty("odometry_median_m", std::to_string(odo.median));
   std::cout << "estimate median " << est.median << " p90 " << est.p90 << "; odometry median "
             << odo.median << " p90 " << odo.p90 << std::endl;
+  EXPECT_LT(est.median, odo.median);
   EXPECT_LT(est.p90, odo.p90);
 }
 
 TEST(Pipeline, CsiGoesThroughTheFrontend) {
   testing::FeedOptions fo;
-  fo.duration_s = std::getenv("FEED_S") ? std::atof(std::getenv("FEED_S")) : 20;
-  fo.odometry_drift_scale = 2.0;
+  fo.duration_s = 20;
   fo.csi = true;
   const testing::Feed feed = testing::MakeFeed(fo);
   DaemonCounters c;
@@ -238,10 +241,6 @@ TEST(Pipeline, CsiGoesThroughTheFrontend) {
             << std::endl;
   EXPECT_LT(err[err.size() / 2], 15.0 * M_PI / 180.0);
   EXPECT_EQ(r.poses.size(), feed.num_odometry);
-  const auto est = testing::CompareXy(r.poses, feed.truth);
-  const auto odo = testing::CompareXy(feed.odometry, feed.truth);
-  std::cout << "estimate median " << est.median << " p90 " << est.p90 << "; odometry median "
-            << odo.median << " p90 " << odo.p90 << std::endl;
 }
 
 }  // namespace
