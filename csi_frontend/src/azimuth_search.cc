@@ -44,14 +44,27 @@ const Eigen::VectorXd& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, doub
   // A^H W = (Br - j Bi)(Wr + j Wi) with B = A^T, i.e. one real product
   //   [Br Bi] [Wr  Wi; Wi  -Wr] = [Re(A^H W)  Im(A^H W)],
   // which Eigen vectorizes far better than the complex row-vector product.
-  const Eigen::Index m = w.rows(), p = w.cols();
-  w_split_.resize(2 * m, 2 * p);
-  w_split_.topLeftCorner(m, p) = w.real().cast<float>();
-  w_split_.bottomLeftCorner(m, p) = w.imag().cast<float>();
-  w_split_.topRightCorner(m, p) = w.imag().cast<float>();
-  w_split_.bottomRightCorner(m, p) = -w.real().cast<float>();
-  product_.noalias() = steering_split_.lazyProduct(w_split_);  // inner size 2M: no GEMM packing
-  scores_ = product_.rowwise().squaredNorm().cast<double>();
+  // Each output column is a sum of 2M scaled grid columns (vectorized axpys
+  // over G; measured faster than Eigen's GEMM/GEMV for inner size 2M = 8).
+  const Eigen::Index m = w.rows(), p = w.cols(), g = steering_split_.rows();
+  column_.resize(g);
+  power_.setZero(g);
+  for (Eigen::Index j = 0; j < p; ++j) {
+    const Eigen::VectorXf wr = w.col(j).real().cast<float>(), wi = w.col(j).imag().cast<float>();
+    for (int part = 0; part < 2; ++part) {
+      // part 0: Re(a^H w) = Br wr + Bi wi; part 1: Im(a^H w) = Br wi - Bi wr.
+      const Eigen::VectorXf& top = part == 0 ? wr : wi;
+      const float sign = part == 0 ? 1.0f : -1.0f;
+      const Eigen::VectorXf& bottom = part == 0 ? wi : wr;
+      column_.noalias() = steering_split_.col(0) * top(0);
+      for (Eigen::Index k = 1; k < m; ++k) column_.noalias() += steering_split_.col(k) * top(k);
+      for (Eigen::Index k = 0; k < m; ++k) {
+        column_.noalias() += steering_split_.col(m + k) * (sign * bottom(k));
+      }
+      power_.array() += column_.array().square();
+    }
+  }
+  scores_ = power_.cast<double>();
   return scores_;
 }
 

@@ -1,5 +1,6 @@
 #include "viwid/csi/frontend.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <stdexcept>
@@ -48,7 +49,7 @@ struct Frontend::Transmitter {
     double rssi_dbm = 0.0;
     Eigen::MatrixXcd r;
   };
-  std::vector<Entry> ring;  // grows to max_window_packets, slots reused
+  std::vector<Entry> ring;  // grows on demand up to max_window_packets, slots reused
   size_t head = 0;          // oldest entry
   size_t size = 0;
   Eigen::MatrixXcd sum;
@@ -63,6 +64,17 @@ struct Frontend::Transmitter {
   Bandwidth bandwidth = Bandwidth::kUnknown;
 
   Entry& at(size_t i) { return ring[(head + i) % ring.size()]; }
+  // The slot for a new newest entry (the caller has made room below capacity).
+  Entry& Push(size_t capacity) {
+    if (size == ring.size() && ring.size() < capacity) {
+      std::rotate(ring.begin(), ring.begin() + static_cast<std::ptrdiff_t>(head), ring.end());
+      head = 0;
+      ring.resize(std::min(capacity, std::max<size_t>(8, 2 * ring.size())));
+    }
+    Entry& e = ring[(head + size) % ring.size()];
+    ++size;
+    return e;
+  }
   const Entry& oldest() const { return ring[head]; }
   const Entry& newest() const { return ring[(head + size - 1) % ring.size()]; }
 
@@ -134,7 +146,6 @@ Frontend::Transmitter* Frontend::FindOrCreate(const std::string& id, int64_t t_n
     ++counters_.transmitters_dropped;
   }
   auto tx = std::make_unique<Transmitter>();
-  tx->ring.resize(static_cast<size_t>(options_.max_window_packets));
   tx->Clear(array_.num_antennas());
   Transmitter* raw = tx.get();
   transmitters_.emplace(id, std::move(tx));
@@ -175,8 +186,7 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
                           tx->size >= static_cast<size_t>(options_.max_window_packets))) {
     tx->PopOldest();
   }
-  Transmitter::Entry& slot = tx->ring[(tx->head + tx->size) % tx->ring.size()];
-  ++tx->size;
+  Transmitter::Entry& slot = tx->Push(static_cast<size_t>(options_.max_window_packets));
   slot.t_ns = p.t_ns;
   slot.rssi_dbm = p.rssi_dbm;
   const Calibration* cal = calibration_ ? &*calibration_ : nullptr;

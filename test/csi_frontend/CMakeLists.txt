@@ -6,6 +6,7 @@ add_executable(viwid_csi_tests
   calibration_test.cc
   channel_sim_test.cc
   convention_test.cc
+  fft2d_test.cc
   frontend_test.cc
   invariance_test.cc
   multipath_test.cc

@@ -4,8 +4,8 @@
 // MUSIC the signal subspace (|| E_n^H a ||^2 = M - || E_s^H a ||^2 since
 // |a_m| = 1), the 2D-FFT baseline the delay-bin columns of its peak.
 //
-// Coarse: s on the grid (grid_step, 1 deg by default) as one real float
-// product (A^H W split into real and imaginary parts; only the argmax is
+// Coarse: s on the grid (grid_step, 1 deg by default) from real float
+// products (A^H W split into real and imaginary parts; only the argmax is
 // used, so float is plenty). Refinement, in double: the vertex of the
 // parabola through the best grid point and its neighbours (s is smooth on
 // the scale of the beam, tens of degrees for these arrays), then one Newton
@@ -66,8 +66,8 @@ class AzimuthSearch {
   Eigen::MatrixXf steering_split_;  // G x 2M: [Re A^T, Im A^T]
   Eigen::MatrixXd positions_;     // 2 x M
   Eigen::VectorXd scores_;        // G, scratch of GridScores
-  Eigen::MatrixXf w_split_;       // 2M x 2P scratch
-  Eigen::MatrixXf product_;       // G x 2P scratch
+  Eigen::VectorXf column_;        // G scratch
+  Eigen::VectorXf power_;         // G scratch
 };
 
 }  // namespace viwid::csi
