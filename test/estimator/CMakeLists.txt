@@ -1,6 +1,8 @@
 # Estimator tests. Each file tests one unit; the nonlinear runs use the
 # project's scenario simulator (viwid_sim) where it is available.
 set(VIWID_EST_TESTS
+  factors_test
+  marginalization_test
   estimator_smoke_test
 )
 foreach(t ${VIWID_EST_TESTS})

@@ -1,0 +1,260 @@
+// Every factor's Jacobian against numeric differentiation on the manifold
+// (ceres::GradientChecker) at random states, the azimuth wrap at ±π, the
+// max-mixture of ambiguous bearings, and the marginal prior's r₀ / q → −q.
+#include <random>
+
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold.h>
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/fixed_ray_factor.h"
+#include "viwid/estimator/factors/marginal_prior_factor.h"
+#include "viwid/estimator/factors/odometry_factor.h"
+#include "viwid/estimator/factors/pose_prior_factor.h"
+#include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/pose.h"
+
+namespace viwid::est {
+namespace {
+
+Eigen::Isometry3d RandomPose(std::mt19937* rng, double t_scale = 5.0) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Quaterniond q(u(*rng), u(*rng), u(*rng), u(*rng));
+  T.linear() = q.normalized().toRotationMatrix();
+  T.translation() = t_scale * Eigen::Vector3d(u(*rng), u(*rng), u(*rng));
+  return T;
+}
+
+Matrix6d RandomSqrtInfo(std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Matrix6d M;
+  for (int i = 0; i < 36; ++i) M.data()[i] = u(*rng);
+  return M * M.transpose() + 2.0 * Matrix6d::Identity();
+}
+
+// Probes a cost function at the given blocks; manifold per block (may be null).
+void ExpectJacobiansMatch(const ceres::CostFunction& cost, std::vector<double*> blocks,
+                          const std::vector<const ceres::Manifold*>& manifolds,
+                          double precision = 1e-6) {
+  // GradientChecker differentiates with Ridders' method, whose default first
+  // step (1e-2 relative) crosses the wrap / branch seams of the bearing
+  // residual and the quaternion sign seam; start it small.
+  ceres::NumericDiffOptions nd;
+  nd.ridders_relative_initial_step_size = 1e-4;
+  ceres::GradientChecker checker(&cost, &manifolds, nd);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(blocks.data(), precision, &results)) << results.error_log;
+}
+
+class FactorsTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<ceres::Manifold> pose_manifold_ = MakePoseManifold();
+  std::mt19937 rng_{42};
+};
+
+TEST_F(FactorsTest, OdometryJacobiansAtRandomStates) {
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE(trial);
+    PoseBlock a = ToPoseBlock(RandomPose(&rng_));
+    PoseBlock b = ToPoseBlock(RandomPose(&rng_));
+    // Sometimes give b the opposite quaternion sign (the same rotation).
+    if (trial % 2) for (int k = 3; k < 7; ++k) b[k] = -b[k];
+    std::unique_ptr<ceres::CostFunction> f(
+        OdometryFactor::Create(RandomPose(&rng_, 1.0), RandomSqrtInfo(&rng_)));
+    ExpectJacobiansMatch(*f, {a.data(), b.data()}, {pose_manifold_.get(), pose_manifold_.get()});
+  }
+}
+
+TEST_F(FactorsTest, OdometryResidualIsZeroAtTheMeasurementAndSignInvariant) {
+  const Eigen::Isometry3d Ti = RandomPose(&rng_);
+  const Eigen::Isometry3d dij = RandomPose(&rng_, 1.0);
+  PoseBlock a = ToPoseBlock(Ti);
+  PoseBlock b = ToPoseBlock(Ti * dij);
+  std::unique_ptr<ceres::CostFunction> f(OdometryFactor::Create(dij, RandomSqrtInfo(&rng_)));
+  double r[6];
+  const double* p[] = {a.data(), b.data()};
+  ASSERT_TRUE(f->Evaluate(p, r, nullptr));
+  for (double v : r) EXPECT_NEAR(v, 0.0, 1e-9);
+  for (int k = 3; k < 7; ++k) b[k] = -b[k];
+  ASSERT_TRUE(f->Evaluate(p, r, nullptr));
+  for (double v : r) EXPECT_NEAR(v, 0.0, 1e-9);
+}
+
+TEST_F(FactorsTest, BearingJacobiansAtRandomStatesIncludingAmbiguousAndBias) {
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (int trial = 0; trial < 30; ++trial) {
+    PoseBlock pose = ToPoseBlock(RandomPose(&rng_));
+    std::array<double, 3> ap = {u(rng_), u(rng_), u(rng_)};
+    double bias = 0.05 * u(rng_);
+    BearingConstants c;
+    c.k_T_array = RandomPose(&rng_, 0.5);
+    c.sigma_rad = 0.07;
+    c.ambiguous = trial % 3 == 0;
+    // Keep the residual away from the ±π discontinuity of the wrap (and of
+    // the max-mixture's branch switch) so numeric differences are defined.
+    const Eigen::Isometry3d wa = ToIsometry(pose) * c.k_T_array;
+    const double h = PredictBearing(wa, Eigen::Vector3d(ap[0], ap[1], ap[2]));
+    c.azimuth_rad = WrapAngle(h + 0.4 * u(rng_));
+    std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+    ExpectJacobiansMatch(*f, {pose.data(), ap.data()}, {pose_manifold_.get(), nullptr});
+    std::unique_ptr<ceres::CostFunction> fb(BearingFactor::CreateWithBias(c));
+    ExpectJacobiansMatch(*fb, {pose.data(), ap.data(), &bias}, {pose_manifold_.get(), nullptr, nullptr});
+  }
+}
+
+TEST_F(FactorsTest, BearingResidualWrapsAtPlusMinusPi) {
+  // AP straight behind the array: predicted azimuth π (or −π + 0).
+  PoseBlock pose = ToPoseBlock(Eigen::Isometry3d::Identity());
+  BearingConstants c;
+  c.sigma_rad = 1.0;
+  std::array<double, 3> ap = {-5.0, 0.01, 0.0};  // h = π − 0.002
+  for (double z : {M_PI - 0.01, -M_PI + 0.01, -M_PI + 0.2, M_PI}) {
+    c.azimuth_rad = z;
+    std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+    double r = 0.0;
+    const double* p[] = {pose.data(), ap.data()};
+    ASSERT_TRUE(f->Evaluate(p, &r, nullptr));
+    const double h = std::atan2(0.01, -5.0);
+    const double expected = std::remainder(h - z, 2.0 * M_PI);
+    EXPECT_NEAR(r, expected, 1e-12) << "z=" << z;
+    EXPECT_LE(std::abs(r), M_PI);
+    // Jacobian near the wrap (residual ±0.01.. away from ±π): still exact.
+    ExpectJacobiansMatch(*f, {pose.data(), ap.data()}, {pose_manifold_.get(), nullptr});
+  }
+  // Residual just across the seam: h = π − 0.002, z = −π + 0.003 → r = −0.005.
+  c.azimuth_rad = -M_PI + 0.003;
+  std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+  double r = 0.0;
+  const double* p[] = {pose.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(p, &r, nullptr));
+  const double h = std::atan2(0.01, -5.0);
+  EXPECT_NEAR(r, h - c.azimuth_rad - 2.0 * M_PI, 1e-12);
+  EXPECT_NEAR(r, -0.005, 1e-5);
+}
+
+TEST_F(FactorsTest, AmbiguousBearingUsesTheNearerBranch) {
+  PoseBlock pose = ToPoseBlock(Eigen::Isometry3d::Identity());
+  std::array<double, 3> ap = {-3.0, 1.0, 0.0};  // true azimuth ≈ 161.6°, behind
+  const double h = std::atan2(1.0, -3.0);
+  BearingConstants c;
+  c.sigma_rad = 1.0;
+  c.ambiguous = true;
+  c.azimuth_rad = M_PI - h + 0.02;  // the front image (≈ 18.4°) plus an error
+  std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+  double r = 0.0;
+  const double* p[] = {pose.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(p, &r, nullptr));
+  EXPECT_NEAR(r, 0.02, 1e-9);  // mirrored branch: h − (π − z) = 0.02
+  c.ambiguous = false;
+  std::unique_ptr<ceres::CostFunction> g(BearingFactor::Create(c));
+  ASSERT_TRUE(g->Evaluate(p, &r, nullptr));
+  EXPECT_GT(std::abs(r), 2.0);  // without the flag the front image is far off
+}
+
+TEST_F(FactorsTest, FixedRayJacobians) {
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    FixedRay ray;
+    ray.world_T_array = RandomPose(&rng_);
+    std::array<double, 3> ap = {u(rng_), u(rng_), u(rng_)};
+    const double h = PredictBearing(ray.world_T_array, Eigen::Vector3d(ap[0], ap[1], ap[2]));
+    ray.azimuth_rad = WrapAngle(h + 0.05 * u(rng_));
+    ray.ambiguous = trial % 2 == 0;
+    double bias = 0.01 * u(rng_);
+    std::unique_ptr<ceres::CostFunction> f(FixedRayFactor::Create(ray));
+    ExpectJacobiansMatch(*f, {ap.data()}, {nullptr});
+    std::unique_ptr<ceres::CostFunction> fb(FixedRayFactor::CreateWithBias(ray));
+    ExpectJacobiansMatch(*fb, {ap.data(), &bias}, {nullptr, nullptr});
+  }
+}
+
+TEST_F(FactorsTest, PosePriorAndPositionPriorJacobians) {
+  for (int trial = 0; trial < 10; ++trial) {
+    PoseBlock pose = ToPoseBlock(RandomPose(&rng_));
+    if (trial % 2) for (int k = 3; k < 7; ++k) pose[k] = -pose[k];
+    std::unique_ptr<ceres::CostFunction> f(PosePriorFactor::Create(RandomPose(&rng_), RandomSqrtInfo(&rng_)));
+    ExpectJacobiansMatch(*f, {pose.data()}, {pose_manifold_.get()});
+    std::array<double, 3> x = {1.0, -2.0, 0.5};
+    Eigen::Matrix3d S = RandomSqrtInfo(&rng_).topLeftCorner<3, 3>();
+    std::unique_ptr<ceres::CostFunction> g(PositionPriorFactor::Create(Eigen::Vector3d(0.3, 0.1, 2.0), S));
+    ExpectJacobiansMatch(*g, {x.data()}, {nullptr});
+  }
+}
+
+MarginalPrior RandomPrior(std::mt19937* rng, const PoseBlock& pose_lin, const std::array<double, 3>& ap_lin) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  MarginalPrior p;
+  p.keys = {{BlockKind::kPose, 7}, {BlockKind::kAp, 2}};
+  p.types = {BlockType::kPose, BlockType::kEuclidean};
+  p.ambient = {7, 3};
+  p.linearization_point = {std::vector<double>(pose_lin.begin(), pose_lin.end()),
+                           std::vector<double>(ap_lin.begin(), ap_lin.end())};
+  p.A.resize(9, 9);
+  for (int i = 0; i < 81; ++i) p.A.data()[i] = u(*rng);
+  p.r0.resize(9);
+  for (int i = 0; i < 9; ++i) p.r0[i] = u(*rng);
+  return p;
+}
+
+TEST_F(FactorsTest, MarginalPriorResidualIsR0AtTheLinearizationPointAndUnderQToMinusQ) {
+  PoseBlock pose = ToPoseBlock(RandomPose(&rng_));
+  std::array<double, 3> ap = {1.0, 2.0, 2.5};
+  const MarginalPrior prior = RandomPrior(&rng_, pose, ap);
+  std::unique_ptr<ceres::CostFunction> f(MarginalPriorFactor::Create(prior));
+  Eigen::VectorXd r(9);
+  const double* p[] = {pose.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(p, r.data(), nullptr));
+  EXPECT_LT((r - prior.r0).norm(), 1e-12);
+  // The same rotation with the opposite quaternion sign: the same residual.
+  PoseBlock neg = pose;
+  for (int k = 3; k < 7; ++k) neg[k] = -neg[k];
+  const double* pn[] = {neg.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(pn, r.data(), nullptr));
+  EXPECT_LT((r - prior.r0).norm(), 1e-12);
+  // Away from the linearization point, q and −q still agree (and differ from r₀).
+  PoseBlock moved = ToPoseBlock(ToIsometry(pose) * testing::Planar(0.1, 0.0, 0.2));
+  PoseBlock moved_neg = moved;
+  for (int k = 3; k < 7; ++k) moved_neg[k] = -moved_neg[k];
+  Eigen::VectorXd r1(9), r2(9);
+  const double* pm[] = {moved.data(), ap.data()};
+  const double* pmn[] = {moved_neg.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(pm, r1.data(), nullptr));
+  ASSERT_TRUE(f->Evaluate(pmn, r2.data(), nullptr));
+  EXPECT_LT((r1 - r2).norm(), 1e-12);
+  EXPECT_GT((r1 - prior.r0).norm(), 1e-3);
+}
+
+TEST_F(FactorsTest, MarginalPriorJacobiansAtRandomStatesAndBothSigns) {
+  for (int trial = 0; trial < 10; ++trial) {
+    const PoseBlock lin = ToPoseBlock(RandomPose(&rng_));
+    const std::array<double, 3> ap_lin = {0.5, 1.5, 2.5};
+    const MarginalPrior prior = RandomPrior(&rng_, lin, ap_lin);
+    std::unique_ptr<ceres::CostFunction> f(MarginalPriorFactor::Create(prior));
+    // Evaluate near (and, for some trials, far from) the linearization point.
+    const double spread = trial < 5 ? 0.2 : 1.0;
+    PoseBlock x = ToPoseBlock(ToIsometry(lin) * RandomPose(&rng_, spread));
+    if (trial % 2) for (int k = 3; k < 7; ++k) x[k] = -x[k];
+    std::array<double, 3> ap = {0.7, 1.2, 2.4};
+    ExpectJacobiansMatch(*f, {x.data(), ap.data()}, {pose_manifold_.get(), nullptr});
+  }
+}
+
+TEST_F(FactorsTest, QuaternionMinusIsConsistentWithTheManifoldPlus) {
+  const ceres::EigenQuaternionManifold m;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Quaterniond x(RandomPose(&rng_).rotation());
+    std::uniform_real_distribution<double> u(-0.7, 0.7);
+    const Eigen::Vector3d delta(u(rng_), u(rng_), u(rng_));
+    Eigen::Quaterniond y;
+    m.Plus(x.coeffs().data(), delta.data(), y.coeffs().data());
+    EXPECT_LT((QuaternionMinus(y, x) - delta).norm(), 1e-12);
+    Eigen::Quaterniond yn(-y.w(), -y.x(), -y.y(), -y.z());
+    EXPECT_LT((QuaternionMinus(yn, x) - delta).norm(), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace viwid::est
