@@ -19,3 +19,13 @@ target_link_libraries(viwid_sim PUBLIC Eigen3::Eigen PRIVATE viwid_warnings)
 # Prints the statistics of a preset (docs/simulator.md: how to reproduce).
 add_executable(viwid_sim_stats tools/sim_stats_main.cc)
 target_link_libraries(viwid_sim_stats PRIVATE viwid_sim viwid_warnings)
+
+# Raw CSI for a run (streaming), through the channel simulator. A separate
+# library so that viwid_sim itself stays Eigen-only.
+if(TARGET viwid_channel_sim)
+  add_library(viwid_sim_csi src/csi_stream.cc)
+  target_link_libraries(viwid_sim_csi PUBLIC viwid_sim viwid_channel_sim PRIVATE viwid_warnings)
+  # CSI generation rate and what the frontend makes of it (docs/simulator.md).
+  add_executable(viwid_sim_csi_bench tools/sim_csi_bench_main.cc)
+  target_link_libraries(viwid_sim_csi_bench PRIVATE viwid_sim_csi viwid_csi viwid_warnings)
+endif()

@@ -9,3 +9,10 @@ add_executable(viwid_sim_test
   trajectory_test.cc)
 target_link_libraries(viwid_sim_test PRIVATE viwid_sim viwid_warnings GTest::gtest_main)
 gtest_discover_tests(viwid_sim_test TEST_PREFIX "sim." DISCOVERY_TIMEOUT 60)
+
+# Raw CSI through the channel simulator and the project's frontend.
+if(TARGET viwid_sim_csi)
+  add_executable(viwid_sim_csi_test csi_stream_test.cc)
+  target_link_libraries(viwid_sim_csi_test PRIVATE viwid_sim_csi viwid_csi viwid_warnings GTest::gtest_main)
+  gtest_discover_tests(viwid_sim_csi_test TEST_PREFIX "sim." DISCOVERY_TIMEOUT 60)
+endif()

@@ -98,6 +98,10 @@ void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajector
                               StreamSeed(c.seed, Stream::kShadowing, ap_index));
   const std::vector<Interval> nlos =
       NlosIntervals(c.nlos, c.duration_s, StreamSeed(c.seed, Stream::kNlos, ap_index));
+  for (const Interval& iv : nlos) {
+    ap->nlos.push_back({c.start_time_ns + static_cast<int64_t>(std::llround(iv.start * 1e9)),
+                        c.start_time_ns + static_cast<int64_t>(std::llround(iv.end * 1e9))});
+  }
   Rng fading(StreamSeed(c.seed, Stream::kFading, ap_index));
   const double interval = 1.0 / ap->update_rate_hz;
   size_t nlos_i = 0;
@@ -180,7 +184,7 @@ SimulatedRun Simulate(const ScenarioConfig& config) {
                                 StreamSeed(config.seed, Stream::kPath));
   const std::vector<ApSpec> aps =
       config.aps.empty() ? PlaceAps(config, StreamSeed(config.seed, Stream::kApLayout)) : config.aps;
-  for (const ApSpec& a : aps) run.aps.push_back({a.id, a.position, 0.0, 0.0, false});
+  for (const ApSpec& a : aps) run.aps.push_back({a.id, a.position, 0.0, 0.0, false, {}});
   if (config.array.kind == ArrayKind::kLinear && config.bearing.linear_mirror_ap_fraction > 0 &&
       !run.aps.empty()) {
     // ceil(fraction * N) mirror-prone APs, chosen by the seed.

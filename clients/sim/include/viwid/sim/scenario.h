@@ -251,12 +251,18 @@ struct SimulatedBearing {
   bool mirrored = false;         // linear array reported the mirrored branch
 };
 
+struct TimeInterval {
+  int64_t start_ns = 0;
+  int64_t end_ns = 0;
+};
+
 struct SimulatedAp {
   std::string id;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double bias_rad = 0.0;         // the drawn constant bias
   double update_rate_hz = 0.0;   // the drawn update rate
   bool mirror_prone = false;     // linear array: this AP's bearings may mirror
+  std::vector<TimeInterval> nlos;  // this AP's random NLOS stretches
 };
 
 struct SimulatedRun {
