@@ -16,6 +16,12 @@ Endpoints DefaultEndpoints() {
   return FromResolved(io::ResolveEndpoints(v1::EndpointConfig()));
 }
 
+Endpoints EndpointsInRuntimeDir(const std::string& dir) {
+  v1::EndpointConfig c;
+  c.set_runtime_dir(dir);
+  return FromResolved(io::ResolveEndpoints(c));
+}
+
 Endpoints EndpointsFromConfigFile(const std::string& path) {
   v1::DaemonConfig config;
   std::string error;

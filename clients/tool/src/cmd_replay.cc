@@ -46,7 +46,7 @@ int CmdReplay(int argc, char** argv) {
   p.AddFlag("fast", "as fast as the daemon takes it, without loss");
   AddDaemonOptions(p, "the daemon's input endpoint (default: the daemon's default)");
   p.AddOption("control-endpoint", "URL", "the daemon's control endpoint (for --fast)");
-  p.AddOption("window", "N", "--fast: most messages in flight", "1000");
+  p.AddOption("window", "N", "--fast: most messages in flight", "300");
   p.AddOption("stall-timeout-ms", "MS", "--fast: give up when the daemon takes nothing this long",
               "20000");
   if (!p.Parse(argc, argv)) {

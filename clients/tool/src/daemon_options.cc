@@ -5,10 +5,16 @@ namespace viwid::tool {
 void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help) {
   p.AddOption("endpoint", "URL", endpoint_help);
   p.AddOption("config", "FILE", "the daemon's configuration file: use the endpoints it binds");
+  p.AddOption("runtime-dir", "DIR",
+              "the daemon's runtime directory (viwidd --runtime_dir): its ipc sockets");
   p.AddOption("timeout-ms", "MS", "how long to wait for the daemon per request", "2000");
 }
 
 client::Endpoints DaemonEndpoints(const ArgParser& p) {
+  if (p.Has("config") && p.Has("runtime-dir")) {
+    throw UsageError("--config and --runtime-dir exclude each other");
+  }
+  if (p.Has("runtime-dir")) return client::EndpointsInRuntimeDir(p.Get("runtime-dir"));
   return p.Has("config") ? client::EndpointsFromConfigFile(p.Get("config"))
                          : client::DefaultEndpoints();
 }

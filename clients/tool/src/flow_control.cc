@@ -72,14 +72,17 @@ void FlowControl::WaitForCredit(uint64_t sent) {
     --credit_;
     return;
   }
+  // Hysteresis: once the window is full, wait until the daemon has taken
+  // half of it, then send the free part without asking again. The daemon's
+  // queue never runs dry (half a window is still queued) and the control
+  // socket sees one request per millisecond of waiting, not one per message.
+  const int64_t refill_below = static_cast<int64_t>(window_ / 2);
   for (;;) {
     Poll();
     const int64_t in_flight = InFlight(sent);
-    if (in_flight < static_cast<int64_t>(window_)) {
-      // Ask again only after half the free window is used: fewer requests,
-      // and the queue never runs dry while we wait for a reply.
+    if (in_flight <= refill_below || in_flight < 0) {
       const uint64_t free = window_ - static_cast<uint64_t>(std::max<int64_t>(in_flight, 0));
-      credit_ = std::max<uint64_t>(1, free / 2) - 1;
+      credit_ = free - 1;  // this call takes one
       return;
     }
     if (std::chrono::steady_clock::now() - last_progress_ > stall_timeout_) {
@@ -87,7 +90,7 @@ void FlowControl::WaitForCredit(uint64_t sent) {
                                std::to_string(stall_timeout_.count()) + " ms (" +
                                std::to_string(in_flight) + " in flight)");
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
 

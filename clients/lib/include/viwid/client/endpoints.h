@@ -36,6 +36,10 @@ struct SocketOptions {
 // The endpoints a daemon started with no configuration file binds.
 Endpoints DefaultEndpoints();
 
+// The endpoints of a daemon started with `--runtime_dir dir` (and no
+// endpoints configured): ipc://<dir>/{input,publish,control}.sock.
+Endpoints EndpointsInRuntimeDir(const std::string& dir);
+
 // The endpoints a daemon started with `--config path` binds. Throws
 // std::runtime_error naming the file when it cannot be read or parsed.
 Endpoints EndpointsFromConfigFile(const std::string& path);

@@ -10,10 +10,11 @@
 
 namespace viwid::tool {
 
-// Adds --endpoint (with `endpoint_help` naming which socket), --config and
-// --timeout-ms.
+// Adds --endpoint (with `endpoint_help` naming which socket), --config,
+// --runtime-dir and --timeout-ms.
 void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help);
-// The daemon's endpoints: --config's if given, else the defaults.
+// The daemon's endpoints: --runtime-dir's or --config's if given, else the
+// defaults.
 client::Endpoints DaemonEndpoints(const ArgParser& p);
 // --endpoint if given, else `fallback` (one of DaemonEndpoints()).
 std::string EndpointOr(const ArgParser& p, const std::string& fallback);
