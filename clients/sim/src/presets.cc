@@ -47,7 +47,7 @@ WheelOdometrySpec OdometrySpec::CalibratedWheel() {
   s.scale_error = 0.018;
   s.wheelbase_error = 0.015;
   s.yaw_error_per_m = 0.001;
-  s.translation_noise_per_sqrt_m = 0.01;
+  s.translation_noise_per_sqrt_m = 0.02;
   s.yaw_noise_per_sqrt_m = 0.003;
   s.yaw_noise_per_sqrt_rad = 0.005;
   return s;
@@ -63,7 +63,7 @@ BearingErrorSpec BearingErrorSpec::ForArray(ArrayKind kind) {
   BearingErrorSpec s;
   s.bias_min_rad = 3.0 * kDeg;
   s.bias_max_rad = 7.0 * kDeg;
-  s.core_sigma_rad = 7.0 * kDeg;
+  s.core_sigma_rad = 6.5 * kDeg;
   s.core_rho = 0.9;
   s.good_mean_s = 5.5;
   s.bad_median_s = 0.5;

@@ -161,10 +161,11 @@ BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& beari
   return s;
 }
 
-TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run) {
+TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run, double segment_m) {
   TrajectoryErrorStats s;
+  s.segment_m = segment_m;
   const size_t n = std::min(run.truth.size(), run.odometry.size());
-  std::vector<double> err, yaw;
+  std::vector<double> err, yaw, along(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Isometry3d& T = run.truth[i].world_T_body;
     const Eigen::Isometry3d& O = run.odometry[i].odom_T_body;
@@ -174,7 +175,24 @@ TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run) {
     if (i > 0) {
       s.path_length_m += (T.translation() - run.truth[i - 1].world_T_body.translation()).head<2>().norm();
     }
+    along[i] = s.path_length_m;
   }
+  // Segments starting every ~1 m of path.
+  std::vector<double> drift;
+  double next_start = 0.0;
+  size_t j = 0;
+  for (size_t i = 0; i < n && segment_m > 0; ++i) {
+    if (along[i] < next_start) continue;
+    next_start = along[i] + 1.0;
+    j = std::max(j, i);
+    while (j < n && along[j] - along[i] < segment_m) ++j;
+    if (j >= n) break;
+    const Eigen::Isometry3d dt = run.truth[i].world_T_body.inverse() * run.truth[j].world_T_body;
+    const Eigen::Isometry3d dodo = run.odometry[i].odom_T_body.inverse() * run.odometry[j].odom_T_body;
+    drift.push_back(100.0 * (dodo.translation() - dt.translation()).norm() / (along[j] - along[i]));
+  }
+  s.drift_median_pct = Percentile(drift, 50);
+  s.drift_p90_pct = Percentile(drift, 90);
   s.count = n;
   if (n == 0) return s;
   s.median_m = Percentile(err, 50);

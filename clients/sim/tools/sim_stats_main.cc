@@ -93,10 +93,20 @@ void PrintBearings(const viwid::sim::BearingErrorStats& s, ArrayKind array) {
   std::printf("  share over 20°                     %6.1f%%    16–20%%\n", 100 * s.frac_over_20);
   std::printf("  share over 45°                     %6.1f%%    6–8.5%%\n", 100 * s.frac_over_45);
   std::printf("  lag-1 correlation (pooled)         %6.2f     0.82–0.92\n", s.lag1_correlation);
-  std::printf("  per-AP lag-1 / |bias| / rate:\n");
-  for (size_t i = 0; i < s.lag1_per_ap.size(); ++i) {
-    std::printf("    AP %zu: %5.2f  %5.1f°  %5.1f Hz\n", i + 1, s.lag1_per_ap[i],
-                std::abs(s.bias_deg_per_ap[i]), s.rate_hz_per_ap[i]);
+  if (s.lag1_per_ap.size() <= 8) {
+    std::printf("  per-AP lag-1 / |bias| / rate:\n");
+    for (size_t i = 0; i < s.lag1_per_ap.size(); ++i) {
+      std::printf("    AP %zu: %5.2f  %5.1f°  %5.1f Hz\n", i + 1, s.lag1_per_ap[i],
+                  std::abs(s.bias_deg_per_ap[i]), s.rate_hz_per_ap[i]);
+    }
+  } else {
+    std::vector<double> bias;
+    for (double b : s.bias_deg_per_ap) bias.push_back(std::abs(b));
+    using viwid::sim::Percentile;
+    std::printf("  per-AP (%zu APs) lag-1 %.2f–%.2f, |bias| %.1f–%.1f° (median %.1f°), rate %.1f–%.1f Hz\n",
+                s.lag1_per_ap.size(), Percentile(s.lag1_per_ap, 0), Percentile(s.lag1_per_ap, 100),
+                Percentile(bias, 0), Percentile(bias, 100), Percentile(bias, 50), Percentile(s.rate_hz_per_ap, 0),
+                Percentile(s.rate_hz_per_ap, 100));
   }
   std::printf("  (targets: bias 3–7°, updates 11–14 Hz)\n");
   std::printf("  in bad stretches                   %6.1f%%\n", 100 * s.bad_fraction);
@@ -157,7 +167,7 @@ void PrintRssiTable(viwid::sim::ScenarioConfig c) {
 
 int main(int argc, char** argv) {
   const Args args = Parse(argc, argv);
-  std::vector<double> medians, p90s, finals, bmed, bp90, peaks;
+  std::vector<double> medians, p90s, finals, bmed, bp90, peaks, drifts;
   std::vector<viwid::sim::SimulatedBearing> pooled;  // all seeds, APs renumbered
   int pooled_aps = 0;
   ArrayKind array = args.array;
@@ -182,9 +192,10 @@ int main(int argc, char** argv) {
       std::printf("path %.0f m, %zu poses, %zu bearings\n", o.path_length_m, run.truth.size(), run.bearings.size());
       if (k == 0 || args.seeds == 1) PrintBearings(b, c.array.kind);
       std::printf("odometry-only XY error (unaligned): median %.2f m, 90th %.2f m, max %.2f m, final %.2f m "
-                  "(%.2f%% of path); yaw median %.1f°, max %.1f°\n",
+                  "(%.2f%% of path); yaw median %.1f°, max %.1f°; drift over %.0f m segments median %.2f%%, "
+                  "90th %.2f%%\n",
                   o.median_m, o.p90_m, o.max_m, o.final_m, 100 * o.final_m / o.path_length_m, o.yaw_median_deg,
-                  o.yaw_max_deg);
+                  o.yaw_max_deg, o.segment_m, o.drift_median_pct, o.drift_p90_pct);
       std::printf("RSSI peak -> AP distance, XY (global / first peak):");
       for (size_t i = 0; i < r.global_xy_m.size(); ++i) std::printf("  %.2f/%.2f", r.global_xy_m[i], r.first_xy_m[i]);
       std::printf(" m   (DESIGN §6: 0.5–4.4 m)\n");
@@ -196,6 +207,7 @@ int main(int argc, char** argv) {
       pooled_aps += static_cast<int>(run.aps.size());
       peaks.insert(peaks.end(), r.global_xy_m.begin(), r.global_xy_m.end());
       medians.push_back(o.median_m);
+      drifts.push_back(o.drift_median_pct);
       p90s.push_back(o.p90_m);
       finals.push_back(o.final_m);
       bmed.push_back(b.median_deg);
@@ -212,6 +224,7 @@ int main(int argc, char** argv) {
                 args.seeds, Percentile(medians, 50), Percentile(medians, 0), Percentile(medians, 100),
                 Percentile(p90s, 50), Percentile(finals, 50), Percentile(bmed, 50), Percentile(bmed, 0),
                 Percentile(bmed, 100), Percentile(bp90, 50), Percentile(bp90, 0), Percentile(bp90, 100));
+    std::printf("=== drift over 10 m segments, median over seeds: %.2f%%\n", Percentile(drifts, 50));
     std::printf("=== pooled over %d seeds:\n", args.seeds);
     PrintBearings(viwid::sim::ComputeBearingStats(pooled, pooled_aps), array);
     std::printf("RSSI peak -> AP distance XY over %zu APs: 10th %.2f, median %.2f, 90th %.2f, max %.2f m\n",

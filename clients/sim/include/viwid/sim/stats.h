@@ -49,9 +49,13 @@ struct TrajectoryErrorStats {
   double median_m = 0, p90_m = 0, p99_m = 0, max_m = 0, final_m = 0;
   double yaw_median_deg = 0, yaw_max_deg = 0;
   double path_length_m = 0;
+  // Drift per distance: translation error of the odometry increment over
+  // path segments of segment_m (start frame), divided by segment_m.
+  double segment_m = 10.0;
+  double drift_median_pct = 0, drift_p90_pct = 0;
 };
 // Odometry alone against truth, XY, unaligned (frames coincide at the start).
-TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run);
+TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run, double segment_m = 10.0);
 
 struct RssiPeakStats {
   // Per AP (NaN when never heard): distance from the AP to the array position
