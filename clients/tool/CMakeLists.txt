@@ -45,7 +45,7 @@ add_library(viwid_tool_core STATIC
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
-  PUBLIC viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_csi Eigen3::Eigen
+  PUBLIC viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
   PRIVATE PkgConfig::LIBZIP viwid_warnings)
 
 add_executable(viwid src/main.cc)

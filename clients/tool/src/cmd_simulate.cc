@@ -135,12 +135,22 @@ int CmdSimulate(int argc, char** argv) {
     std::cout << "bearing error model scaled by " << c.core_scale << " (core) and " << c.bad_scale
               << " (bad stretches) in " << c.iterations << " runs\n";
   }
-  if (p.GetFlag("csi")) {
-    throw std::runtime_error("--csi: raw CSI generation is not available in this build yet");
+  const bool csi = p.GetFlag("csi");
+  sim::CsiStreamOptions csi_options;
+  if (csi) {
+    csi_options.packet_rate_hz = p.GetDouble("csi-rate");
+    if (!(csi_options.packet_rate_hz > 0) || csi_options.packet_rate_hz > 1000) {
+      throw UsageError("--csi-rate must be in (0, 1000]");
+    }
+    const int64_t mhz = p.GetInt("csi-bandwidth");
+    if (mhz != 20 && mhz != 40 && mhz != 80) throw UsageError("--csi-bandwidth must be 20, 40 or 80");
+    csi_options.bandwidth = mhz == 20   ? csi::Bandwidth::k20MHz
+                            : mhz == 40 ? csi::Bandwidth::k40MHz
+                                        : csi::Bandwidth::k80MHz;
+    csi_options.channel = ChannelForBandwidth(static_cast<int>(mhz));
   }
 
   const sim::SimulatedRun run = sim::Simulate(cfg);
-  const std::vector<v1::Envelope> envelopes = BearingModeEnvelopes(run);
 
   const std::string output = p.Get("output"), stem = StemOf(output);
   v1::RecordingHeader header;
@@ -154,14 +164,13 @@ int CmdSimulate(int argc, char** argv) {
   md["odometry"] = sim::ToString(cfg.odometry.kind);
   md["odometry_rate_hz"] = std::to_string(cfg.odometry.rate_hz);
   md["array"] = sim::ToString(cfg.array.kind);
-  md["mode"] = "bearings";
-  io::RecordingWriter w;
-  std::string error;
-  if (!w.Open(output, header, &error)) throw std::runtime_error(error);
-  for (const v1::Envelope& e : envelopes) {
-    if (!w.Append(e, &error)) throw std::runtime_error(error);
+  md["mode"] = csi ? "csi" : "bearings";
+  if (csi) {
+    md["csi_rate_hz"] = std::to_string(csi_options.packet_rate_hz);
+    md["csi_channel"] = std::to_string(csi_options.channel);
   }
-  if (!w.Close(&error)) throw std::runtime_error(error);
+  const RecordingCounts counts = WriteSimulatedRecording(run, csi ? &csi_options : nullptr, output,
+                                                         header);
 
   const std::string gt = p.Has("groundtruth") ? p.Get("groundtruth") : stem + ".groundtruth.tum";
   const std::string odo =
@@ -176,11 +185,20 @@ int CmdSimulate(int argc, char** argv) {
   const sim::BearingErrorStats bs =
       sim::ComputeBearingStats(run.bearings, static_cast<int>(run.aps.size()));
   const sim::TrajectoryErrorStats os = sim::ComputeOdometryStats(run);
-  std::printf("wrote %s: %zu odometry, %zu bearings over %.0f s, %.0f m path, %zu APs\n",
-              output.c_str(), run.odometry.size(), run.bearings.size(), cfg.duration_s,
-              os.path_length_m, run.aps.size());
-  std::printf("bearing |error|: median %.1f deg, p90 %.1f deg; odometry XY error: median %.2f m, "
-              "p90 %.2f m\n", bs.median_deg, bs.p90_deg, os.median_m, os.p90_m);
+  if (csi) {
+    std::printf("wrote %s: %llu odometry, %llu CSI packets (%.1f MB) over %.0f s, %.0f m path, "
+                "%zu APs\n",
+                output.c_str(), static_cast<unsigned long long>(counts.odometry),
+                static_cast<unsigned long long>(counts.csi), counts.bytes / 1e6, cfg.duration_s,
+                os.path_length_m, run.aps.size());
+  } else {
+    std::printf("wrote %s: %llu odometry, %llu bearings over %.0f s, %.0f m path, %zu APs\n",
+                output.c_str(), static_cast<unsigned long long>(counts.odometry),
+                static_cast<unsigned long long>(counts.bearings), cfg.duration_s,
+                os.path_length_m, run.aps.size());
+  }
+  std::printf("%sbearing |error|: median %.1f deg, p90 %.1f deg; odometry XY error: median %.2f m, "
+              "p90 %.2f m\n", csi ? "injected " : "", bs.median_deg, bs.p90_deg, os.median_m, os.p90_m);
   std::printf("ground truth %s, odometry %s, APs %s\n", gt.c_str(), odo.c_str(), aps.c_str());
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "viwid/tool/convert.h"
 
+#include "viwid/csi/subcarriers.h"
+
 namespace viwid::tool {
 
 void ToProto(const Eigen::Isometry3d& t, v1::Pose* pose) {
@@ -41,6 +43,40 @@ v1::Envelope BearingEnvelope(const CsvBearing& b) {
   m->set_azimuth_rad(b.azimuth_rad);
   m->set_rssi_dbm(b.rssi_dbm);
   return e;
+}
+
+v1::CsiPacket CsiToProto(const csi::CsiPacket& p) {
+  v1::CsiPacket m;
+  m.set_timestamp_ns(p.t_ns);
+  m.set_transmitter_mac(p.transmitter);
+  m.set_channel(static_cast<uint32_t>(p.channel));
+  switch (p.bandwidth) {
+    case csi::Bandwidth::k20MHz: m.set_bandwidth(v1::BANDWIDTH_20MHZ); break;
+    case csi::Bandwidth::k40MHz: m.set_bandwidth(v1::BANDWIDTH_40MHZ); break;
+    case csi::Bandwidth::k80MHz: m.set_bandwidth(v1::BANDWIDTH_80MHZ); break;
+    default: m.set_bandwidth(v1::BANDWIDTH_UNSPECIFIED);
+  }
+  m.set_center_frequency_hz(p.center_frequency_hz);
+  m.set_num_rx(static_cast<uint32_t>(p.num_rx));
+  m.set_num_tx(static_cast<uint32_t>(p.num_tx));
+  const bool known = p.bandwidth != csi::Bandwidth::kUnknown;
+  if (known && p.subcarriers == csi::DataSubcarriers(p.bandwidth)) {
+    m.set_subcarrier_table(p.bandwidth == csi::Bandwidth::k20MHz   ? v1::SUBCARRIER_TABLE_VHT20_DATA
+                           : p.bandwidth == csi::Bandwidth::k40MHz ? v1::SUBCARRIER_TABLE_VHT40_DATA
+                                                                   : v1::SUBCARRIER_TABLE_VHT80_DATA);
+  } else if (known && p.subcarriers == csi::FullFftSubcarriers(p.bandwidth)) {
+    m.set_subcarrier_table(v1::SUBCARRIER_TABLE_FULL_FFT);
+  } else {
+    m.set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);
+    for (int k : p.subcarriers) m.add_subcarrier_indices(k);
+  }
+  m.mutable_csi()->Reserve(static_cast<int>(2 * p.h.size()));
+  for (const std::complex<float>& v : p.h) {
+    m.add_csi(v.real());
+    m.add_csi(v.imag());
+  }
+  m.set_rssi_dbm(p.rssi_dbm);
+  return m;
 }
 
 int64_t EnvelopeTime(const v1::Envelope& e) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "viwid/tool/convert.h"
+#include "viwid/io/recording.h"
 #include "viwid/tool/importer.h"
 
 namespace viwid::tool {
@@ -66,9 +67,9 @@ void ScaleOdometryDrift(sim::OdometrySpec* s, double f) {
   s->wheel.yaw_noise_per_sqrt_rad *= f;
 }
 
-std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
+std::vector<v1::Envelope> OdometryEnvelopes(const sim::SimulatedRun& run) {
   std::vector<v1::Envelope> out;
-  out.reserve(run.odometry.size() + run.bearings.size());
+  out.reserve(run.odometry.size());
   const v1::OdometrySource source = run.config.odometry.kind == sim::OdometryKind::kWheelLike
                                         ? v1::ODOMETRY_SOURCE_WHEEL
                                         : v1::ODOMETRY_SOURCE_VIO;
@@ -81,6 +82,12 @@ std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
     }
     out.push_back(std::move(e));
   }
+  return out;
+}
+
+std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
+  std::vector<v1::Envelope> out = OdometryEnvelopes(run);
+  out.reserve(out.size() + run.bearings.size());
   for (const sim::SimulatedBearing& b : run.bearings) {
     v1::Envelope e;
     v1::Bearing* m = e.mutable_bearing();
@@ -92,6 +99,56 @@ std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
     out.push_back(std::move(e));
   }
   return MergeByTime(std::move(out));
+}
+
+int ChannelForBandwidth(int mhz) {
+  switch (mhz) {
+    case 20: return 36;
+    case 40: return 38;
+    case 80: return 42;
+    default: throw std::runtime_error("bandwidth must be 20, 40 or 80 MHz");
+  }
+}
+
+RecordingCounts WriteSimulatedRecording(const sim::SimulatedRun& run,
+                                        const sim::CsiStreamOptions* csi, const std::string& path,
+                                        const v1::RecordingHeader& header) {
+  io::RecordingWriter w;
+  std::string error;
+  if (!w.Open(path, header, &error)) throw std::runtime_error(error);
+  auto append = [&](const v1::Envelope& e) {
+    if (!w.Append(e, &error)) throw std::runtime_error(error);
+  };
+  RecordingCounts n;
+  if (!csi) {
+    for (const v1::Envelope& e : BearingModeEnvelopes(run)) {
+      append(e);
+      e.has_odometry() ? ++n.odometry : ++n.bearings;
+    }
+  } else {
+    // Two sorted streams merged on the fly: odometry (in memory, small) and
+    // CSI (generated packet by packet). Odometry first at equal times.
+    const std::vector<v1::Envelope> odo = OdometryEnvelopes(run);
+    size_t next = 0;
+    sim::CsiStream stream(run, *csi);
+    csi::CsiPacket packet;
+    sim::CsiPacketInfo info;
+    v1::Envelope e;
+    while (stream.Next(&packet, &info)) {
+      while (next < odo.size() && odo[next].odometry().timestamp_ns() <= packet.t_ns) {
+        append(odo[next++]);
+      }
+      *e.mutable_csi() = CsiToProto(packet);
+      append(e);
+      ++n.csi;
+    }
+    while (next < odo.size()) append(odo[next++]);
+    n.odometry = odo.size();
+    n.csi_below_sensitivity = stream.below_sensitivity();
+  }
+  if (!w.Close(&error)) throw std::runtime_error(error);
+  n.bytes = w.bytes_written();
+  return n;
 }
 
 }  // namespace viwid::tool

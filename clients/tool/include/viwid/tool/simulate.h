@@ -11,9 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "viwid/sim/csi_stream.h"
 #include "viwid/sim/scenario.h"
 #include "viwid/sim/stats.h"
 #include "viwid/v1/envelope.pb.h"
+#include "viwid/v1/recording.pb.h"
 
 namespace viwid::tool {
 
@@ -42,9 +44,27 @@ BearingCalibration CalibrateBearingErrors(sim::ScenarioConfig* config,
 // Scales every drift parameter of the configured odometry kind by `factor`.
 void ScaleOdometryDrift(sim::OdometrySpec* spec, double factor);
 
-// The robot-side messages of a run in bearing mode: odometry (with the
-// increment covariance when the simulator gives one) and bearings, in time
-// order.
+// The odometry messages of a run (with the increment covariance when the
+// simulator gives one).
+std::vector<v1::Envelope> OdometryEnvelopes(const sim::SimulatedRun& run);
+
+// The robot-side messages of a run in bearing mode: odometry and bearings,
+// in time order.
 std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run);
+
+struct RecordingCounts {
+  uint64_t odometry = 0, bearings = 0, csi = 0, csi_below_sensitivity = 0;
+  uint64_t bytes = 0;
+};
+
+// Writes the run as a recording: odometry + bearings, or (csi set) odometry
+// + raw CSI streamed from the channel simulator (never all in memory).
+// Throws std::runtime_error on a write error.
+RecordingCounts WriteSimulatedRecording(const sim::SimulatedRun& run,
+                                        const sim::CsiStreamOptions* csi, const std::string& path,
+                                        const v1::RecordingHeader& header);
+
+// The 802.11 channel used for a bandwidth: 36 (20 MHz), 38 (40), 42 (80).
+int ChannelForBandwidth(int mhz);
 
 }  // namespace viwid::tool
