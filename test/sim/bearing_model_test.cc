@@ -1,11 +1,12 @@
 // Bearing errors reproduce DESIGN §6 on the office preset: the distribution,
 // its time structure (lag-1 correlation, bad stretches), per-AP bias and
 // update rate; linear arrays degrade near end-fire and one AP mirrors.
-#include <cmath>
+#include "viwid/sim/bearing_model.h"
 
 #include <gtest/gtest.h>
 
-#include "viwid/sim/bearing_model.h"
+#include <cmath>
+
 #include "viwid/sim/scenario.h"
 #include "viwid/sim/stats.h"
 
@@ -65,7 +66,8 @@ TEST(BearingModelTest, PooledOfficeStatisticsInDesignRanges) {
   EXPECT_GT(s.bad_median_s, 0.35);
   EXPECT_LT(s.bad_median_s, 0.7);
   EXPECT_GT(s.bad_max_s, 6.0);
-  EXPECT_LT(s.bad_max_s, 17.0);  // two stretches may merge when the update between them was filtered
+  EXPECT_LT(s.bad_max_s,
+            17.0);  // two stretches may merge when the update between them was filtered
   for (int a = 0; a < num_aps; ++a) {
     EXPECT_GE(std::abs(s.bias_deg_per_ap[static_cast<size_t>(a)]), 1.5) << "AP " << a;
     EXPECT_LE(std::abs(s.bias_deg_per_ap[static_cast<size_t>(a)]), 8.5) << "AP " << a;

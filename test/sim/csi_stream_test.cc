@@ -2,13 +2,14 @@
 // identities, and what the project's own frontend (PCAB) makes of it: close
 // to the truth without injected errors, and with the run's error statistics
 // when they are injected.
-#include <cmath>
-#include <map>
+#include "viwid/sim/csi_stream.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+
 #include "viwid/csi/frontend.h"
-#include "viwid/sim/csi_stream.h"
 #include "viwid/sim/stats.h"
 
 namespace viwid::sim {
@@ -45,7 +46,8 @@ TEST(CsiStreamTest, PacketsAreOrderedAndWellFormed) {
   }
   // Every scheduled packet is either emitted or below sensitivity: 4 APs ×
   // 20/s × 20 s, up to the timing jitter.
-  EXPECT_NEAR(static_cast<double>(stream.packets() + stream.below_sensitivity()), 4 * 20 * 20, 0.02 * 1600);
+  EXPECT_NEAR(static_cast<double>(stream.packets() + stream.below_sensitivity()), 4 * 20 * 20,
+              0.02 * 1600);
   EXPECT_GT(stream.packets(), 800u);
   EXPECT_EQ(per_ap.size(), 4u);
 }
@@ -71,7 +73,8 @@ FrontendResult RunFrontend(const SimulatedRun& run, bool inject) {
     const csi::AddResult r = frontend.AddPacket(p);
     if (!r.bearing) continue;
     const int ap = index[r.bearing->transmitter];
-    const Eigen::Isometry3d world_T_array = run.trajectory.PoseAt(r.bearing->t_ns) * run.body_T_array;
+    const Eigen::Isometry3d world_T_array =
+        run.trajectory.PoseAt(r.bearing->t_ns) * run.body_T_array;
     const double truth = AzimuthInArray(world_T_array, run.aps[static_cast<size_t>(ap)].position);
     const double e = WrapAngle(r.bearing->azimuth_rad - truth) * kDeg;
     double run_err = std::nan(""), best = 0.3e9;
@@ -103,7 +106,8 @@ TEST(CsiStreamTest, FrontendSeesTheGeometryAndTheInjectedErrors) {
     const double r = injected.run_err[i];
     if (!std::isfinite(r) || std::abs(r) < 25.0) continue;
     ++large;
-    follows += std::abs(WrapAngle((injected.err[i] - r) * M_PI / 180.0)) < std::abs(injected.err[i] * M_PI / 180.0);
+    follows += std::abs(WrapAngle((injected.err[i] - r) * M_PI / 180.0)) <
+               std::abs(injected.err[i] * M_PI / 180.0);
   }
   ASSERT_GT(large, 20);
   EXPECT_GT(static_cast<double>(follows) / large, 0.6);  // ignoring it: ~0.25
@@ -112,9 +116,9 @@ TEST(CsiStreamTest, FrontendSeesTheGeometryAndTheInjectedErrors) {
 TEST(CsiStreamTest, StreamCsiStopsWhenAsked) {
   const SimulatedRun run = ShortRun();
   int seen = 0;
-  const uint64_t n = StreamCsi(run, CsiStreamOptions{}, [&](const csi::CsiPacket&, const CsiPacketInfo&) {
-    return ++seen < 10;
-  });
+  const uint64_t n =
+      StreamCsi(run, CsiStreamOptions{},
+                [&](const csi::CsiPacket&, const CsiPacketInfo&) { return ++seen < 10; });
   EXPECT_EQ(n, 10u);
 }
 

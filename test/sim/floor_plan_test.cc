@@ -1,9 +1,9 @@
 // The office floor plan: corridors, rooms, doors, wall crossings, image sources.
-#include <queue>
+#include "viwid/sim/floor_plan.h"
 
 #include <gtest/gtest.h>
 
-#include "viwid/sim/floor_plan.h"
+#include <queue>
 
 namespace viwid::sim {
 namespace {
@@ -41,7 +41,9 @@ TEST(FloorPlanTest, EveryGraphEdgeIsFreeOfWalls) {
   const FloorPlan f = MakeOfficeFloorPlan(FloorSpec{});
   for (size_t a = 0; a < f.nodes.size(); ++a) {
     for (int b : f.adjacency[a]) {
-      EXPECT_EQ(f.CountInteriorWallsCrossed(f.nodes[a].position, f.nodes[static_cast<size_t>(b)].position), 0)
+      EXPECT_EQ(f.CountInteriorWallsCrossed(f.nodes[a].position,
+                                            f.nodes[static_cast<size_t>(b)].position),
+                0)
           << a << " -> " << b;
     }
   }

@@ -1,9 +1,9 @@
 // Angle helpers and the bearing convention (DESIGN §3): the azimuth of the AP
 // in the ARRAY frame, counter-clockwise from the array's +x, of the 3D
 // position projected into the array's x-y plane.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "viwid/sim/scenario.h"
 
@@ -41,10 +41,10 @@ TEST(GeometryTest, FoldFrontMirrorsTheBackHalf) {
 
 TEST(GeometryTest, AzimuthAheadLeftBehindRight) {
   const Eigen::Isometry3d array = Pose(1, 2, 0.4, 0.0);
-  EXPECT_NEAR(AzimuthInArray(array, {5, 2, 2.7}), 0.0, 1e-12);        // ahead
-  EXPECT_NEAR(AzimuthInArray(array, {1, 6, 2.7}), M_PI / 2, 1e-12);   // left
-  EXPECT_NEAR(AzimuthInArray(array, {-3, 2, 2.7}), M_PI, 1e-12);      // behind
-  EXPECT_NEAR(AzimuthInArray(array, {1, -1, 0.0}), -M_PI / 2, 1e-12); // right
+  EXPECT_NEAR(AzimuthInArray(array, {5, 2, 2.7}), 0.0, 1e-12);         // ahead
+  EXPECT_NEAR(AzimuthInArray(array, {1, 6, 2.7}), M_PI / 2, 1e-12);    // left
+  EXPECT_NEAR(AzimuthInArray(array, {-3, 2, 2.7}), M_PI, 1e-12);       // behind
+  EXPECT_NEAR(AzimuthInArray(array, {1, -1, 0.0}), -M_PI / 2, 1e-12);  // right
   // Height never changes the azimuth of a level array.
   EXPECT_NEAR(AzimuthInArray(array, {2, 3, 10.0}), M_PI / 4, 1e-12);
 }
@@ -55,7 +55,8 @@ TEST(GeometryTest, MountingYawAndBodyYawCompose) {
   const Eigen::Isometry3d world_T_array = Pose(0, 0, 0, M_PI / 2) * body_T_array;
   // The array sits at world (0, 0.1); its +x points at world yaw 120°.
   const Eigen::Vector3d ahead_of_array =
-      world_T_array.translation() + 3.0 * Eigen::Vector3d(std::cos(2 * M_PI / 3), std::sin(2 * M_PI / 3), 1.0);
+      world_T_array.translation() +
+      3.0 * Eigen::Vector3d(std::cos(2 * M_PI / 3), std::sin(2 * M_PI / 3), 1.0);
   EXPECT_NEAR(AzimuthInArray(world_T_array, ahead_of_array), 0.0, 1e-12);
   // A point straight ahead of the BODY is 30° to the array's right.
   EXPECT_NEAR(AzimuthInArray(world_T_array, {0, 5, 2.5}), -M_PI / 6, 1e-12);

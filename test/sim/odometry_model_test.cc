@@ -1,10 +1,11 @@
 // Odometry drift: the documented error ranges on the office preset, the
 // systematic parts (scale, wheel base) and honest increment covariances.
-#include <cmath>
+#include "viwid/sim/odometry_model.h"
 
 #include <gtest/gtest.h>
 
-#include "viwid/sim/odometry_model.h"
+#include <cmath>
+
 #include "viwid/sim/scenario.h"
 #include "viwid/sim/stats.h"
 
@@ -68,8 +69,10 @@ void CheckHonest(OdometryKind kind) {
   const size_t w = 20;  // 1 s at 20 Hz
   double yaw_err2 = 0, yaw_var = 0, x_err2 = 0, x_var = 0;
   for (size_t k = 0; k + w < run.truth.size(); k += w) {
-    const Eigen::Isometry3d dt = run.truth[k].world_T_body.inverse() * run.truth[k + w].world_T_body;
-    const Eigen::Isometry3d dodo = run.odometry[k].odom_T_body.inverse() * run.odometry[k + w].odom_T_body;
+    const Eigen::Isometry3d dt =
+        run.truth[k].world_T_body.inverse() * run.truth[k + w].world_T_body;
+    const Eigen::Isometry3d dodo =
+        run.odometry[k].odom_T_body.inverse() * run.odometry[k + w].odom_T_body;
     const Eigen::Isometry3d err = dt.inverse() * dodo;
     yaw_err2 += std::pow(Yaw(err), 2);
     x_err2 += std::pow((dodo.translation() - dt.translation()).x(), 2);

@@ -1,11 +1,12 @@
 // RSSI: spatially correlated shadowing, the −65 dBm filter keeps near/LOS and
 // drops far/NLOS APs, and the smoothed-RSSI peak lies 0.5–4.4 m from the AP
 // (DESIGN §6 item 1), typically.
-#include <cmath>
+#include "viwid/sim/rssi_model.h"
 
 #include <gtest/gtest.h>
 
-#include "viwid/sim/rssi_model.h"
+#include <cmath>
+
 #include "viwid/sim/scenario.h"
 #include "viwid/sim/stats.h"
 
@@ -34,7 +35,8 @@ TEST(RssiModelTest, ShadowingHasItsSigmaAndCorrelationLength) {
 TEST(RssiModelTest, MeanFallsWithDistanceAndWalls) {
   const RssiSpec spec;
   EXPECT_NEAR(MeanRssiDbm(spec, 1.0, 0, false, 8.0), spec.p0_dbm, 1e-12);
-  EXPECT_NEAR(MeanRssiDbm(spec, 10.0, 0, false, 8.0), spec.p0_dbm - 10 * spec.path_loss_exponent, 1e-12);
+  EXPECT_NEAR(MeanRssiDbm(spec, 10.0, 0, false, 8.0), spec.p0_dbm - 10 * spec.path_loss_exponent,
+              1e-12);
   EXPECT_NEAR(MeanRssiDbm(spec, 10.0, 2, true, 8.0) - MeanRssiDbm(spec, 10.0, 0, false, 8.0),
               -2 * spec.wall_loss_db - 8.0, 1e-12);
 }

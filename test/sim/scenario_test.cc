@@ -1,10 +1,10 @@
 // Simulate(): determinism, frames and timestamps, bearings consistent with
 // the geometry, independence of the component streams, input validation.
-#include <cmath>
+#include "viwid/sim/scenario.h"
 
 #include <gtest/gtest.h>
 
-#include "viwid/sim/scenario.h"
+#include <cmath>
 
 namespace viwid::sim {
 namespace {
@@ -86,7 +86,8 @@ TEST(ScenarioTest, BearingsAreTrueAzimuthPlusError) {
   for (size_t i = 0; i < run.bearings.size(); i += 13) {
     const SimulatedBearing& b = run.bearings[i];
     const Eigen::Isometry3d world_T_array = run.trajectory.PoseAt(b.t_ns) * mount;
-    const double truth = AzimuthInArray(world_T_array, run.aps[static_cast<size_t>(b.ap_index)].position);
+    const double truth =
+        AzimuthInArray(world_T_array, run.aps[static_cast<size_t>(b.ap_index)].position);
     ASSERT_NEAR(WrapAngle(b.true_azimuth_rad - truth), 0.0, 1e-9);
     ASSERT_NEAR(WrapAngle(b.azimuth_rad - b.true_azimuth_rad - b.error_rad), 0.0, 1e-9);
     ASSERT_FALSE(b.front_back_ambiguous);

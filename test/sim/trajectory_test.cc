@@ -1,10 +1,10 @@
 // Paths: drivable (bounded speed and turn rate, continuous), inside the floor,
 // clear of walls, deterministic by seed, with revisits.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <set>
 #include <utility>
-
-#include <gtest/gtest.h>
 
 #include "viwid/sim/scenario.h"
 
@@ -41,7 +41,8 @@ TEST(TrajectoryTest, SharpCornerRotatesInPlaceModerateCornerArcs) {
   bool arcs = false;
   for (const auto& s : corner.segments()) arcs |= s.kind == TrajectorySegment::Kind::kArc;
   EXPECT_TRUE(arcs);
-  const Eigen::Vector3d end = corner.StateAt(kStart + static_cast<int64_t>(corner.duration_s() * 1e9));
+  const Eigen::Vector3d end =
+      corner.StateAt(kStart + static_cast<int64_t>(corner.duration_s() * 1e9));
   EXPECT_NEAR(end.x(), 5.0, 1e-9);
   EXPECT_NEAR(end.y(), 5.0, 1e-9);
   EXPECT_NEAR(std::remainder(end.z() - M_PI / 2, 2 * M_PI), 0.0, 1e-9);

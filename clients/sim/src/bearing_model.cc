@@ -86,8 +86,10 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
   const double off = std::abs(theta_f);
   const double half_pi = 0.5 * M_PI;
   if (off > spec_.linear_degrade_start_rad && spec_.linear_degrade_start_rad < half_pi) {
-    const double x = (off - spec_.linear_degrade_start_rad) / (half_pi - spec_.linear_degrade_start_rad);
-    const double sigma = spec_.linear_degrade_max_sigma_rad * std::pow(x, spec_.linear_degrade_power);
+    const double x =
+        (off - spec_.linear_degrade_start_rad) / (half_pi - spec_.linear_degrade_start_rad);
+    const double sigma =
+        spec_.linear_degrade_max_sigma_rad * std::pow(x, spec_.linear_degrade_power);
     e += -(theta_f >= 0 ? 1.0 : -1.0) * sigma * std::abs(lin_z_);
   }
   const double v = FoldFront(theta_f + e);

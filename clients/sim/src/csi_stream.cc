@@ -15,7 +15,9 @@ namespace {
 csi::ArrayGeometry MakeArray(const SimulatedRun& run, const CsiStreamOptions& o) {
   if (run.config.array.kind == ArrayKind::kSquare) return csi::ArrayGeometry::Square19mm();
   auto linear = csi::ArrayGeometry::UniformLinearHalfWavelength(o.linear_num_antennas, o.channel);
-  if (!linear) throw std::invalid_argument("csi stream: linear array needs 2..16 antennas and a known channel");
+  if (!linear)
+    throw std::invalid_argument(
+        "csi stream: linear array needs 2..16 antennas and a known channel");
   return *linear;
 }
 
@@ -43,10 +45,12 @@ struct CsiStream::ApState {
   size_t error_i = 0;
   size_t nlos_i = 0;
 
-  ApState(int i, const RadioConfig& radio, const Impairments& imp, const RssiSpec& rssi, uint64_t seed)
+  ApState(int i, const RadioConfig& radio, const Impairments& imp, const RssiSpec& rssi,
+          uint64_t seed)
       : index(i),
         channel(radio, imp),
-        shadow(rssi.shadowing_sigma_db, rssi.shadowing_length_m, StreamSeed(seed, Stream::kShadowing, i)),
+        shadow(rssi.shadowing_sigma_db, rssi.shadowing_length_m,
+               StreamSeed(seed, Stream::kShadowing, i)),
         timing(StreamSeed(seed, Stream::kCsi, i)),
         fading(MixSeed(StreamSeed(seed, Stream::kCsi, i), 1)),
         noise(MixSeed(StreamSeed(seed, Stream::kCsi, i), 2)) {}
@@ -70,8 +74,8 @@ CsiStream::CsiStream(const SimulatedRun& run, const CsiStreamOptions& options)
     radio.bandwidth = options_.bandwidth;
     radio.num_tx = options_.num_tx;
     radio.transmitter = run.aps[i].id;
-    auto ap = std::make_unique<ApState>(static_cast<int>(i), radio, options_.impairments, run.config.rssi,
-                                        run.config.seed);
+    auto ap = std::make_unique<ApState>(static_cast<int>(i), radio, options_.impairments,
+                                        run.config.rssi, run.config.seed);
     ap->next_ns = run.config.start_time_ns +
                   static_cast<int64_t>(ap->timing.Uniform(0.0, 1e9 / options_.packet_rate_hz));
     aps_.push_back(std::move(ap));
@@ -80,7 +84,8 @@ CsiStream::CsiStream(const SimulatedRun& run, const CsiStreamOptions& options)
     const bool ambiguous = run.config.array.kind == ArrayKind::kLinear;
     for (const SimulatedBearing& b : run.bearings) {
       if (b.ap_index >= 0 && static_cast<size_t>(b.ap_index) < aps_.size()) {
-        aps_[static_cast<size_t>(b.ap_index)]->errors.emplace_back(b.t_ns, InjectedRotation(b, ambiguous));
+        aps_[static_cast<size_t>(b.ap_index)]->errors.emplace_back(b.t_ns,
+                                                                   InjectedRotation(b, ambiguous));
       }
     }
   }
@@ -97,7 +102,8 @@ bool CsiStream::Next(csi::CsiPacket* packet, CsiPacketInfo* info) {
     if (ap == nullptr) return false;
     const int64_t t = ap->next_ns;
     const double interval = 1e9 / options_.packet_rate_hz;
-    ap->next_ns += static_cast<int64_t>(interval * (1.0 + options_.packet_jitter * ap->timing.Uniform(-1.0, 1.0)));
+    ap->next_ns += static_cast<int64_t>(
+        interval * (1.0 + options_.packet_jitter * ap->timing.Uniform(-1.0, 1.0)));
     if (Generate(*ap, t, packet, info)) {
       ++packets_;
       return true;
@@ -111,11 +117,13 @@ bool CsiStream::Generate(ApState& ap, int64_t t_ns, csi::CsiPacket* packet, CsiP
   const SimulatedAp& spec = run_.aps[static_cast<size_t>(ap.index)];
   Eigen::Isometry3d world_T_array = run_.trajectory.PoseAt(t_ns) * run_.body_T_array;
   const Eigen::Vector3d array_pos = world_T_array.translation();
-  const int walls = run_.floor.CountInteriorWallsCrossed(array_pos.head<2>(), spec.position.head<2>());
+  const int walls =
+      run_.floor.CountInteriorWallsCrossed(array_pos.head<2>(), spec.position.head<2>());
   while (ap.nlos_i < spec.nlos.size() && spec.nlos[ap.nlos_i].end_ns < t_ns) ++ap.nlos_i;
   const bool nlos = ap.nlos_i < spec.nlos.size() && spec.nlos[ap.nlos_i].start_ns <= t_ns;
-  const double rssi = MeanRssiDbm(c.rssi, (spec.position - array_pos).norm(), walls, nlos, c.nlos.extra_loss_db) +
-                      ap.shadow.At(array_pos.head<2>()) + ap.fading.Normal(options_.fading_sigma_db);
+  const double rssi =
+      MeanRssiDbm(c.rssi, (spec.position - array_pos).norm(), walls, nlos, c.nlos.extra_loss_db) +
+      ap.shadow.At(array_pos.head<2>()) + ap.fading.Normal(options_.fading_sigma_db);
   if (rssi < options_.min_rssi_dbm) return false;
 
   info->ap_index = ap.index;
@@ -125,19 +133,22 @@ bool CsiStream::Generate(ApState& ap, int64_t t_ns, csi::CsiPacket* packet, CsiP
   info->injected_error_rad = 0.0;
   // Nearest bearing of this AP in time (both are time-ordered).
   auto& e = ap.errors;
-  while (ap.error_i + 1 < e.size() && std::llabs(e[ap.error_i + 1].first - t_ns) <= std::llabs(e[ap.error_i].first - t_ns)) {
+  while (ap.error_i + 1 < e.size() &&
+         std::llabs(e[ap.error_i + 1].first - t_ns) <= std::llabs(e[ap.error_i].first - t_ns)) {
     ++ap.error_i;
   }
-  if (ap.error_i < e.size() &&
-      std::llabs(e[ap.error_i].first - t_ns) <= static_cast<int64_t>(options_.max_injection_gap_s * 1e9)) {
+  if (ap.error_i < e.size() && std::llabs(e[ap.error_i].first - t_ns) <=
+                                   static_cast<int64_t>(options_.max_injection_gap_s * 1e9)) {
     info->injected_error_rad = e[ap.error_i].second;
     // Turning the array by −δ moves every arrival direction by +δ.
-    world_T_array = world_T_array * Eigen::AngleAxisd(-info->injected_error_rad, Eigen::Vector3d::UnitZ());
+    world_T_array =
+        world_T_array * Eigen::AngleAxisd(-info->injected_error_rad, Eigen::Vector3d::UnitZ());
   }
 
   Scene scene;
-  scene.reflectors = BoxRoom(0.0, 0.0, run_.floor.width_m, run_.floor.depth_m, 0.0, options_.ceiling_height_m,
-                             options_.wall_reflection_amplitude, options_.floor_reflection_amplitude);
+  scene.reflectors =
+      BoxRoom(0.0, 0.0, run_.floor.width_m, run_.floor.depth_m, 0.0, options_.ceiling_height_m,
+              options_.wall_reflection_amplitude, options_.floor_reflection_amplitude);
   const double transmission = std::pow(10.0, -c.rssi.wall_loss_db / 20.0);
   Eigen::Vector3d image;
   std::vector<std::pair<double, size_t>> reflecting;  // (image distance, wall)
@@ -150,7 +161,8 @@ bool CsiStream::Generate(ApState& ap, int64_t t_ns, csi::CsiPacket* packet, CsiP
     }
   }
   std::sort(reflecting.begin(), reflecting.end());
-  const size_t keep = std::min(reflecting.size(), static_cast<size_t>(std::max(0, options_.max_interior_reflections)));
+  const size_t keep = std::min(reflecting.size(),
+                               static_cast<size_t>(std::max(0, options_.max_interior_reflections)));
   for (size_t i = 0; i < keep; ++i) {
     const FloorWall& wall = run_.floor.walls[reflecting[i].second];
     const Eigen::Vector2d d = wall.b - wall.a;
@@ -163,7 +175,8 @@ bool CsiStream::Generate(ApState& ap, int64_t t_ns, csi::CsiPacket* packet, CsiP
   PathSet paths = GeometricPaths(array_, world_T_array, spec.position, scene, fc_);
   if (nlos) {
     const int direct = paths.DirectIndex();
-    if (direct >= 0) paths.paths[static_cast<size_t>(direct)].gain *= std::pow(10.0, -c.nlos.extra_loss_db / 20.0);
+    if (direct >= 0)
+      paths.paths[static_cast<size_t>(direct)].gain *= std::pow(10.0, -c.nlos.extra_loss_db / 20.0);
   }
   info->num_paths = static_cast<int>(paths.paths.size());
   info->snr_db = rssi - options_.noise_floor_dbm;

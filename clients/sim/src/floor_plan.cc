@@ -73,17 +73,16 @@ class Builder {
 };
 
 struct Room {
-  Eigen::Vector2d lo, hi;   // axis-aligned box
-  Eigen::Vector2d door;     // on the room's boundary
-  Eigen::Vector2d inward;   // unit normal into the room at the door
+  Eigen::Vector2d lo, hi;  // axis-aligned box
+  Eigen::Vector2d door;    // on the room's boundary
+  Eigen::Vector2d inward;  // unit normal into the room at the door
   bool door_on_horizontal_corridor = true;
   double corridor_line = 0.0;
 };
 
 }  // namespace
 
-int FloorPlan::CountInteriorWallsCrossed(const Eigen::Vector2d& a,
-                                         const Eigen::Vector2d& b) const {
+int FloorPlan::CountInteriorWallsCrossed(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
   int n = 0;
   for (const FloorWall& w : walls) {
     if (!w.exterior && SegmentsIntersect(a, b, w.a, w.b)) ++n;
@@ -177,13 +176,14 @@ FloorPlan MakeOfficeFloorPlan(const FloorSpec& spec) {
       if (size.y() >= size.x()) {
         const double ym = 0.5 * (lo.y() + hi.y());
         rooms.push_back({lo, {hi.x(), ym}, {0.5 * (lo.x() + hi.x()), lo.y()}, {0, 1}, true, cy[j]});
-        rooms.push_back({{lo.x(), ym}, hi, {0.5 * (lo.x() + hi.x()), hi.y()}, {0, -1}, true,
-                         cy[j + 1]});
+        rooms.push_back(
+            {{lo.x(), ym}, hi, {0.5 * (lo.x() + hi.x()), hi.y()}, {0, -1}, true, cy[j + 1]});
       } else {
         const double xm = 0.5 * (lo.x() + hi.x());
-        rooms.push_back({lo, {xm, hi.y()}, {lo.x(), 0.5 * (lo.y() + hi.y())}, {1, 0}, false, cx[i]});
-        rooms.push_back({{xm, lo.y()}, hi, {hi.x(), 0.5 * (lo.y() + hi.y())}, {-1, 0}, false,
-                         cx[i + 1]});
+        rooms.push_back(
+            {lo, {xm, hi.y()}, {lo.x(), 0.5 * (lo.y() + hi.y())}, {1, 0}, false, cx[i]});
+        rooms.push_back(
+            {{xm, lo.y()}, hi, {hi.x(), 0.5 * (lo.y() + hi.y())}, {-1, 0}, false, cx[i + 1]});
       }
     }
   }
@@ -208,8 +208,7 @@ FloorPlan MakeOfficeFloorPlan(const FloorSpec& spec) {
       const bool is_door_edge = on_edge(e[0], e[1]);
       const Eigen::Vector2d mid = 0.5 * (e[0] + e[1]);
       const bool is_split_edge = (mid - room.door).dot(room.inward) > 1e-9 &&
-                                 std::abs(Cross(room.inward, e[1] - e[0])) > 1e-9 &&
-                                 !is_door_edge;
+                                 std::abs(Cross(room.inward, e[1] - e[0])) > 1e-9 && !is_door_edge;
       if (is_split_edge && !first_of_block) continue;
       b.AddWallWithDoor(e[0], e[1], is_door_edge ? door : nullptr, spec.door_width_m);
     }
@@ -224,8 +223,8 @@ FloorPlan MakeOfficeFloorPlan(const FloorSpec& spec) {
     const int n_in = b.AddNode(room.door + 1.0 * room.inward, FloorNodeKind::kDoorInside, ri);
     const Eigen::Vector2d size = room.hi - room.lo;
     const Eigen::Vector2d centre = 0.5 * (room.lo + room.hi);
-    Eigen::Vector2d across = room.inward.cwiseAbs().x() > 0.5 ? Eigen::Vector2d(0, 1)
-                                                               : Eigen::Vector2d(1, 0);
+    Eigen::Vector2d across =
+        room.inward.cwiseAbs().x() > 0.5 ? Eigen::Vector2d(0, 1) : Eigen::Vector2d(1, 0);
     const double half_across = 0.5 * across.dot(size);
     const double half_deep = 0.5 * room.inward.cwiseAbs().dot(size);
     const double spread = std::max(0.0, std::min(0.3 * 2.0 * half_across, half_across - 1.0));

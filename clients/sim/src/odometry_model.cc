@@ -14,12 +14,14 @@
 namespace viwid::sim {
 namespace {
 
-constexpr double kTransFloorM = 1e-4;   // σ floors keep the covariance positive definite
+constexpr double kTransFloorM = 1e-4;  // σ floors keep the covariance positive definite
 constexpr double kRotFloorRad = 1e-5;
 
 double YawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
-Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d Rz(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 struct Increment {
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
@@ -39,13 +41,15 @@ Increment VioIncrement(const Eigen::Isometry3d& truth, double dt, const VioOdome
                               s.z_random_walk_m_per_sqrt_m * sq * rng.Normal());
   inc.delta.linear() = truth.linear() * Rz(yaw_err);
   inc.delta.translation() = (1.0 + s.scale_error) * t + noise;
-  const double tr_rw = s.translation_random_walk_m_per_sqrt_m * s.translation_random_walk_m_per_sqrt_m * ds;
+  const double tr_rw =
+      s.translation_random_walk_m_per_sqrt_m * s.translation_random_walk_m_per_sqrt_m * ds;
   for (int i = 0; i < 2; ++i) {
     const double sys = s.scale_error * t[i];
     inc.variance[i] = tr_rw + sys * sys * inflate;
   }
   const double sys_z = s.scale_error * t.z();
-  inc.variance[2] = s.z_random_walk_m_per_sqrt_m * s.z_random_walk_m_per_sqrt_m * ds + sys_z * sys_z * inflate;
+  inc.variance[2] =
+      s.z_random_walk_m_per_sqrt_m * s.z_random_walk_m_per_sqrt_m * ds + sys_z * sys_z * inflate;
   inc.variance[3] = inc.variance[4] = 0.0;
   const double bias = s.yaw_rate_bias_rad_per_s * dt;
   inc.variance[5] = s.yaw_random_walk_rad_per_sqrt_s * s.yaw_random_walk_rad_per_sqrt_s * dt +
@@ -56,8 +60,8 @@ Increment VioIncrement(const Eigen::Isometry3d& truth, double dt, const VioOdome
 // Differential drive: the truth increment is an arc of length Δs turning Δψ;
 // the measured one is rebuilt from the corrupted (Δs, Δψ) with the midpoint
 // heading: (Δs cos(Δψ/2), Δs sin(Δψ/2)).
-Increment WheelIncrement(const Eigen::Isometry3d& truth, const WheelOdometrySpec& s,
-                         double inflate, Rng& rng) {
+Increment WheelIncrement(const Eigen::Isometry3d& truth, const WheelOdometrySpec& s, double inflate,
+                         Rng& rng) {
   Increment inc;
   const Eigen::Vector3d t = truth.translation();
   const double dpsi = YawOf(truth.linear());
@@ -69,7 +73,8 @@ Increment WheelIncrement(const Eigen::Isometry3d& truth, const WheelOdometrySpec
                         s.yaw_noise_per_sqrt_m * std::sqrt(abs_ds) * rng.Normal() +
                         s.yaw_noise_per_sqrt_rad * std::sqrt(abs_dpsi) * rng.Normal();
   inc.delta.linear() = Rz(dpsi_m);
-  inc.delta.translation() = Eigen::Vector3d(ds_m * std::cos(0.5 * dpsi_m), ds_m * std::sin(0.5 * dpsi_m), 0.0);
+  inc.delta.translation() =
+      Eigen::Vector3d(ds_m * std::cos(0.5 * dpsi_m), ds_m * std::sin(0.5 * dpsi_m), 0.0);
   const double sys_s = s.scale_error * ds;
   const double sys_psi = s.wheelbase_error * dpsi + s.yaw_error_per_m * ds;
   const double var_psi = s.yaw_noise_per_sqrt_m * s.yaw_noise_per_sqrt_m * abs_ds +

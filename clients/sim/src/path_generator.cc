@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
-#include "viwid/sim/rng.h"
 #include "viwid/sim/floor_plan.h"
+#include "viwid/sim/rng.h"
 #include "viwid/sim/scenario.h"
 #include "viwid/sim/trajectory.h"
 

@@ -11,31 +11,38 @@ constexpr double kDeg = M_PI / 180.0;
 
 const char* ToString(OdometryKind k) {
   switch (k) {
-    case OdometryKind::kPerfect: return "perfect";
-    case OdometryKind::kVioLike: return "vio";
-    case OdometryKind::kWheelLike: return "wheel";
+    case OdometryKind::kPerfect:
+      return "perfect";
+    case OdometryKind::kVioLike:
+      return "vio";
+    case OdometryKind::kWheelLike:
+      return "wheel";
   }
   return "?";
 }
 const char* ToString(ArrayKind k) {
   switch (k) {
-    case ArrayKind::kSquare: return "square";
-    case ArrayKind::kLinear: return "linear";
+    case ArrayKind::kSquare:
+      return "square";
+    case ArrayKind::kLinear:
+      return "linear";
   }
   return "?";
 }
 const char* ToString(PathKind k) {
   switch (k) {
-    case PathKind::kOffice: return "office";
-    case PathKind::kRectangleLoop: return "rectangle";
+    case PathKind::kOffice:
+      return "office";
+    case PathKind::kRectangleLoop:
+      return "rectangle";
   }
   return "?";
 }
 
 VioOdometrySpec OdometrySpec::CalibratedVio() {
   VioOdometrySpec s;
-  s.yaw_random_walk_rad_per_sqrt_s = 0.003;   // 0.17°/√s
-  s.yaw_rate_bias_rad_per_s = 7e-5;           // 0.24°/min
+  s.yaw_random_walk_rad_per_sqrt_s = 0.003;  // 0.17°/√s
+  s.yaw_rate_bias_rad_per_s = 7e-5;          // 0.24°/min
   s.scale_error = 0.003;
   s.translation_random_walk_m_per_sqrt_m = 0.028;
   s.z_random_walk_m_per_sqrt_m = 0.003;

@@ -31,8 +31,8 @@ double ShadowingField::At(const Eigen::Vector2d& p) const {
 double MeanRssiDbm(const RssiSpec& spec, double distance_m, int walls, bool nlos,
                    double nlos_extra_loss_db) {
   const double d = std::max(distance_m, 0.5);
-  return spec.p0_dbm - 10.0 * spec.path_loss_exponent * std::log10(d) -
-         walls * spec.wall_loss_db - (nlos ? nlos_extra_loss_db : 0.0);
+  return spec.p0_dbm - 10.0 * spec.path_loss_exponent * std::log10(d) - walls * spec.wall_loss_db -
+         (nlos ? nlos_extra_loss_db : 0.0);
 }
 
 }  // namespace viwid::sim

@@ -25,6 +25,8 @@ void Require(bool ok, const std::string& what) {
 void Validate(const ScenarioConfig& c) {
   Require(std::isfinite(c.duration_s) && c.duration_s > 0, "duration_s must be > 0");
   Require(c.duration_s <= 7 * 24 * 3600.0, "duration_s must be at most a week");
+  Require(c.start_time_ns >= 0 && c.start_time_ns <= 4'000'000'000'000'000'000,
+          "start_time_ns must be in [0, 4e18]");
   Require(std::isfinite(c.odometry.rate_hz) && c.odometry.rate_hz > 0 && c.odometry.rate_hz <= 1000,
           "odometry.rate_hz must be in (0, 1000]");
   const BearingErrorSpec& b = c.bearing;
@@ -33,7 +35,8 @@ void Validate(const ScenarioConfig& c) {
           "bearing update rates must satisfy 0 < min <= max <= 1000");
   Require(b.update_jitter >= 0 && b.update_jitter < 1, "bearing.update_jitter must be in [0, 1)");
   Require(b.bad_median_s > 0 && b.bad_max_s > 0, "bad-stretch durations must be > 0");
-  Require(c.aps.empty() ? c.num_aps >= 0 && c.num_aps <= 1000 : true, "num_aps must be in [0, 1000]");
+  Require(c.aps.empty() ? c.num_aps >= 0 && c.num_aps <= 1000 : true,
+          "num_aps must be in [0, 1000]");
   Require(c.ap_height_max_m >= c.ap_height_min_m, "ap_height_max_m must be >= ap_height_min_m");
   std::set<std::string> ids;
   for (const ApSpec& ap : c.aps) {
@@ -63,8 +66,9 @@ std::vector<ApSpec> PlaceAps(const ScenarioConfig& c, uint64_t seed) {
     const double cw = W / cols, ch = D / rows;
     const double x = (i % cols + 0.5 + rng.Uniform(-0.25, 0.25)) * cw;
     const double y = (i / cols + 0.5 + rng.Uniform(-0.25, 0.25)) * ch;
-    aps.push_back({MacId(i), {std::clamp(x, 0.5, W - 0.5), std::clamp(y, 0.5, D - 0.5),
-                              rng.Uniform(c.ap_height_min_m, c.ap_height_max_m)}});
+    aps.push_back({MacId(i),
+                   {std::clamp(x, 0.5, W - 0.5), std::clamp(y, 0.5, D - 0.5),
+                    rng.Uniform(c.ap_height_min_m, c.ap_height_max_m)}});
   }
   return aps;
 }
@@ -86,9 +90,9 @@ std::vector<Interval> NlosIntervals(const NlosSpec& spec, double duration, uint6
   return out;
 }
 
-// Bearings of one AP over the run.
+// Bearings of one AP over the run, up to the last truth sample (end_ns).
 void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajectory& traj,
-                int ap_index, SimulatedAp* ap, std::vector<SimulatedBearing>* out) {
+                int64_t end_ns, int ap_index, SimulatedAp* ap, std::vector<SimulatedBearing>* out) {
   const BearingErrorSpec& spec = c.bearing;
   Rng rng(StreamSeed(c.seed, Stream::kBearing, ap_index));
   ap->update_rate_hz = rng.Uniform(spec.update_rate_min_hz, spec.update_rate_max_hz);
@@ -108,27 +112,30 @@ void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajector
   for (double t = rng.Uniform(0.0, interval); t <= c.duration_s;
        t += interval * (1.0 + spec.update_jitter * rng.Uniform(-1.0, 1.0))) {
     const int64_t t_ns = c.start_time_ns + static_cast<int64_t>(std::llround(t * 1e9));
+    if (t_ns > end_ns) break;
     const Eigen::Isometry3d world_T_array = traj.PoseAt(t_ns) * c.array.body_T_array;
     const Eigen::Vector3d array_pos = world_T_array.translation();
     const double truth = AzimuthInArray(world_T_array, ap->position);
     const int walls = floor.CountInteriorWallsCrossed(array_pos.head<2>(), ap->position.head<2>());
     while (nlos_i < nlos.size() && nlos[nlos_i].end < t) ++nlos_i;
     const bool in_nlos = nlos_i < nlos.size() && nlos[nlos_i].start <= t;
-    const double factor = (in_nlos ? c.nlos.bad_rate_factor : 1.0) *
-                          std::pow(c.nlos.wall_bad_rate_factor, walls);
+    const double factor =
+        (in_nlos ? c.nlos.bad_rate_factor : 1.0) * std::pow(c.nlos.wall_bad_rate_factor, walls);
     const int wall = process.Advance(t, factor, [&]() {
       std::vector<std::pair<int, double>> reflections;
       Eigen::Vector3d im;
       for (size_t w = 0; w < floor.walls.size(); ++w) {
         if (floor.ImageSourceInWall(w, ap->position, array_pos, &im)) {
-          reflections.emplace_back(static_cast<int>(w), WrapAngle(AzimuthInArray(world_T_array, im) - truth));
+          reflections.emplace_back(static_cast<int>(w),
+                                   WrapAngle(AzimuthInArray(world_T_array, im) - truth));
         }
       }
       return reflections;
     });
     double reflection_offset = std::numeric_limits<double>::quiet_NaN();
     Eigen::Vector3d image;
-    if (wall >= 0 && floor.ImageSourceInWall(static_cast<size_t>(wall), ap->position, array_pos, &image)) {
+    if (wall >= 0 &&
+        floor.ImageSourceInWall(static_cast<size_t>(wall), ap->position, array_pos, &image)) {
       reflection_offset = WrapAngle(AzimuthInArray(world_T_array, image) - truth);
     }
     const BearingErrorProcess::Output e = process.Emit(truth, reflection_offset);
@@ -182,8 +189,9 @@ SimulatedRun Simulate(const ScenarioConfig& config) {
   run.body_T_array = config.array.body_T_array;
   run.trajectory = GeneratePath(run.floor, config.path, config.duration_s, config.start_time_ns,
                                 StreamSeed(config.seed, Stream::kPath));
-  const std::vector<ApSpec> aps =
-      config.aps.empty() ? PlaceAps(config, StreamSeed(config.seed, Stream::kApLayout)) : config.aps;
+  const std::vector<ApSpec> aps = config.aps.empty()
+                                      ? PlaceAps(config, StreamSeed(config.seed, Stream::kApLayout))
+                                      : config.aps;
   for (const ApSpec& a : aps) run.aps.push_back({a.id, a.position, 0.0, 0.0, false, {}});
   if (config.array.kind == ArrayKind::kLinear && config.bearing.linear_mirror_ap_fraction > 0 &&
       !run.aps.empty()) {
@@ -194,23 +202,28 @@ SimulatedRun Simulate(const ScenarioConfig& config) {
     Rng rng(StreamSeed(config.seed, Stream::kApLayout, 1));
     std::vector<size_t> order(n);
     for (size_t i = 0; i < n; ++i) order[i] = i;
-    for (size_t i = n - 1; i > 0; --i) std::swap(order[i], order[static_cast<size_t>(rng.Index(static_cast<int>(i + 1)))]);
+    for (size_t i = n - 1; i > 0; --i)
+      std::swap(order[i], order[static_cast<size_t>(rng.Index(static_cast<int>(i + 1)))]);
     for (size_t i = 0; i < prone; ++i) run.aps[order[i]].mirror_prone = true;
   }
 
   const int64_t step_ns = static_cast<int64_t>(std::llround(1e9 / config.odometry.rate_hz));
-  const int64_t end_ns = config.start_time_ns + static_cast<int64_t>(std::llround(config.duration_s * 1e9));
+  const int64_t end_ns =
+      config.start_time_ns + static_cast<int64_t>(std::llround(config.duration_s * 1e9));
   run.truth.reserve(static_cast<size_t>((end_ns - config.start_time_ns) / step_ns + 1));
   for (int64_t t = config.start_time_ns; t <= end_ns; t += step_ns) {
     run.truth.push_back({t, run.trajectory.PoseAt(t)});
   }
-  run.odometry = SimulateOdometry(run.truth, config.odometry, StreamSeed(config.seed, Stream::kOdometry));
+  run.odometry =
+      SimulateOdometry(run.truth, config.odometry, StreamSeed(config.seed, Stream::kOdometry));
 
   for (size_t i = 0; i < run.aps.size(); ++i) {
-    SimulateAp(config, run.floor, run.trajectory, static_cast<int>(i), &run.aps[i], &run.bearings);
+    SimulateAp(config, run.floor, run.trajectory, run.truth.back().t_ns, static_cast<int>(i),
+               &run.aps[i], &run.bearings);
   }
-  std::stable_sort(run.bearings.begin(), run.bearings.end(),
-                   [](const SimulatedBearing& a, const SimulatedBearing& b) { return a.t_ns < b.t_ns; });
+  std::stable_sort(
+      run.bearings.begin(), run.bearings.end(),
+      [](const SimulatedBearing& a, const SimulatedBearing& b) { return a.t_ns < b.t_ns; });
   return run;
 }
 

@@ -18,7 +18,8 @@ double Seconds(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 std::vector<std::vector<size_t>> ByAp(const std::vector<SimulatedBearing>& b, int num_aps) {
   std::vector<std::vector<size_t>> out(static_cast<size_t>(std::max(num_aps, 0)));
   for (size_t i = 0; i < b.size(); ++i) {
-    if (b[i].ap_index >= 0 && b[i].ap_index < num_aps) out[static_cast<size_t>(b[i].ap_index)].push_back(i);
+    if (b[i].ap_index >= 0 && b[i].ap_index < num_aps)
+      out[static_cast<size_t>(b[i].ap_index)].push_back(i);
   }
   return out;
 }
@@ -26,8 +27,8 @@ std::vector<std::vector<size_t>> ByAp(const std::vector<SimulatedBearing>& b, in
 // Durations of runs where pred holds for consecutive updates of one AP (a gap
 // longer than 1 s ends a run).
 template <typename Pred>
-std::vector<double> RunDurations(const std::vector<SimulatedBearing>& b, const std::vector<size_t>& idx,
-                                 double interval, Pred pred) {
+std::vector<double> RunDurations(const std::vector<SimulatedBearing>& b,
+                                 const std::vector<size_t>& idx, double interval, Pred pred) {
   std::vector<double> runs;
   size_t start = 0;
   bool in = false;
@@ -144,7 +145,8 @@ BearingErrorStats ComputeBearingStats(const std::vector<SimulatedBearing>& beari
     const double interval = Percentile(gaps, 50);
     s.rate_hz_per_ap.push_back(interval > 0 ? 1.0 / interval : kNaN);
     const double step = std::isfinite(interval) ? interval : 0.0;
-    const auto b_runs = RunDurations(bearings, idx, step, [](const SimulatedBearing& b) { return b.in_bad_stretch; });
+    const auto b_runs = RunDurations(bearings, idx, step,
+                                     [](const SimulatedBearing& b) { return b.in_bad_stretch; });
     const auto r20 = RunDurations(bearings, idx, step, [](const SimulatedBearing& b) {
       return std::abs(b.error_rad) > 20.0 / kRad2Deg;
     });
@@ -173,7 +175,8 @@ TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run, double segmen
     const Eigen::Matrix3d dR = T.linear().transpose() * O.linear();
     yaw.push_back(std::abs(std::atan2(dR(1, 0), dR(0, 0))) * kRad2Deg);
     if (i > 0) {
-      s.path_length_m += (T.translation() - run.truth[i - 1].world_T_body.translation()).head<2>().norm();
+      s.path_length_m +=
+          (T.translation() - run.truth[i - 1].world_T_body.translation()).head<2>().norm();
     }
     along[i] = s.path_length_m;
   }
@@ -188,7 +191,8 @@ TrajectoryErrorStats ComputeOdometryStats(const SimulatedRun& run, double segmen
     while (j < n && along[j] - along[i] < segment_m) ++j;
     if (j >= n) break;
     const Eigen::Isometry3d dt = run.truth[i].world_T_body.inverse() * run.truth[j].world_T_body;
-    const Eigen::Isometry3d dodo = run.odometry[i].odom_T_body.inverse() * run.odometry[j].odom_T_body;
+    const Eigen::Isometry3d dodo =
+        run.odometry[i].odom_T_body.inverse() * run.odometry[j].odom_T_body;
     drift.push_back(100.0 * (dodo.translation() - dt.translation()).norm() / (along[j] - along[i]));
   }
   s.drift_median_pct = Percentile(drift, 50);
@@ -223,8 +227,9 @@ RssiPeakStats ComputeRssiPeakStats(const SimulatedRun& run, double smoothing_s, 
       while (Seconds(run.bearings[idx[k]].t_ns - run.bearings[idx[lo]].t_ns) > smoothing_s) {
         sum -= run.bearings[idx[lo++]].rssi_dbm;
       }
-      const bool full = Seconds(run.bearings[idx[k]].t_ns - run.bearings[idx[lo]].t_ns) >= 0.75 * smoothing_s &&
-                        k - lo + 1 >= 5;
+      const bool full =
+          Seconds(run.bearings[idx[k]].t_ns - run.bearings[idx[lo]].t_ns) >= 0.75 * smoothing_s &&
+          k - lo + 1 >= 5;
       if (full) smooth[k] = sum / static_cast<double>(k - lo + 1);
     }
     auto array_at = [&](size_t k) -> Eigen::Vector3d {
@@ -236,7 +241,8 @@ RssiPeakStats ComputeRssiPeakStats(const SimulatedRun& run, double smoothing_s, 
       s.first_xy_m.push_back(kNaN);
       continue;
     }
-    const size_t best = static_cast<size_t>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
+    const size_t best =
+        static_cast<size_t>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
     const Eigen::Vector3d p = array_at(best);
     s.global_xy_m.push_back((p - ap).head<2>().norm());
     s.global_3d_m.push_back((p - ap).norm());

@@ -72,8 +72,7 @@ double Trajectory::length_m() const {
 
 Eigen::Vector3d Trajectory::StateAt(int64_t t_ns) const {
   if (segments_.empty()) return Eigen::Vector3d::Zero();
-  const double t = std::clamp(static_cast<double>(t_ns - start_time_ns_) * 1e-9, 0.0,
-                              duration_s());
+  const double t = std::clamp(static_cast<double>(t_ns - start_time_ns_) * 1e-9, 0.0, duration_s());
   // Last segment starting at or before t.
   auto it = std::upper_bound(segments_.begin(), segments_.end(), t,
                              [](double v, const TrajectorySegment& s) { return v < s.t0_s; });
@@ -88,7 +87,8 @@ Eigen::Vector3d Trajectory::StateAt(int64_t t_ns) const {
       const double sign = s.angle_rad >= 0 ? 1.0 : -1.0;
       const double R = s.radius_m;
       const double yaw = s.yaw0 + sign * (s.v_peak / R) * tau;
-      const Eigen::Vector2d c = s.start + sign * R * Eigen::Vector2d(-std::sin(s.yaw0), std::cos(s.yaw0));
+      const Eigen::Vector2d c =
+          s.start + sign * R * Eigen::Vector2d(-std::sin(s.yaw0), std::cos(s.yaw0));
       const Eigen::Vector2d p = c + sign * R * Eigen::Vector2d(std::sin(yaw), -std::cos(yaw));
       return {p.x(), p.y(), yaw};
     }
@@ -110,8 +110,8 @@ Eigen::Isometry3d Trajectory::PoseAt(int64_t t_ns) const {
   return T;
 }
 
-Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints_in,
-                           const PathSpec& spec, int64_t start_time_ns, uint64_t seed) {
+Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints_in, const PathSpec& spec,
+                           int64_t start_time_ns, uint64_t seed) {
   if (!(spec.speed_mps > 0) || !(spec.accel_mps2 > 0) || !(spec.yaw_rate_radps > 0) ||
       !(spec.turn_radius_m > 0) || !(spec.pause_s >= 0)) {
     throw std::invalid_argument("path: speed, accel, yaw rate and turn radius must be > 0");
@@ -151,8 +151,8 @@ Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints_in,
       continue;
     }
     const double tan_half = std::tan(0.5 * std::abs(phi[i]));
-    const double r = std::min({spec.turn_radius_m, 0.5 * len[i - 1] / tan_half,
-                               0.5 * len[i] / tan_half});
+    const double r =
+        std::min({spec.turn_radius_m, 0.5 * len[i - 1] / tan_half, 0.5 * len[i] / tan_half});
     if (r < r_min) continue;
     corner[i] = Corner::kArc;
     radius[i] = r;
@@ -177,7 +177,8 @@ Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints_in,
   double t = 0.0;
   auto push = [&](TrajectorySegment s) {
     s.t0_s = t;
-    if (s.kind == TrajectorySegment::Kind::kStraight || s.kind == TrajectorySegment::Kind::kRotate) {
+    if (s.kind == TrajectorySegment::Kind::kStraight ||
+        s.kind == TrajectorySegment::Kind::kRotate) {
       s.duration_s = ProfileOf(s).Duration();
     }
     t += s.duration_s;

@@ -60,14 +60,21 @@ Args Parse(int argc, char** argv) {
       if (v != "office" && v != "office-3h") Usage("unknown preset");
       a.preset = v;
     } else if (k == "--odometry") {
-      if (v == "vio") a.odometry = OdometryKind::kVioLike;
-      else if (v == "wheel") a.odometry = OdometryKind::kWheelLike;
-      else if (v == "perfect") a.odometry = OdometryKind::kPerfect;
-      else Usage("unknown odometry kind");
+      if (v == "vio")
+        a.odometry = OdometryKind::kVioLike;
+      else if (v == "wheel")
+        a.odometry = OdometryKind::kWheelLike;
+      else if (v == "perfect")
+        a.odometry = OdometryKind::kPerfect;
+      else
+        Usage("unknown odometry kind");
     } else if (k == "--array") {
-      if (v == "square") a.array = ArrayKind::kSquare;
-      else if (v == "linear") a.array = ArrayKind::kLinear;
-      else Usage("unknown array kind");
+      if (v == "square")
+        a.array = ArrayKind::kSquare;
+      else if (v == "linear")
+        a.array = ArrayKind::kLinear;
+      else
+        Usage("unknown array kind");
     } else if (k == "--duration") {
       a.duration_s = std::atof(v.c_str());
     } else if (k == "--seed") {
@@ -103,23 +110,27 @@ void PrintBearings(const viwid::sim::BearingErrorStats& s, ArrayKind array) {
     std::vector<double> bias;
     for (double b : s.bias_deg_per_ap) bias.push_back(std::abs(b));
     using viwid::sim::Percentile;
-    std::printf("  per-AP (%zu APs) lag-1 %.2f–%.2f, |bias| %.1f–%.1f° (median %.1f°), rate %.1f–%.1f Hz\n",
-                s.lag1_per_ap.size(), Percentile(s.lag1_per_ap, 0), Percentile(s.lag1_per_ap, 100),
-                Percentile(bias, 0), Percentile(bias, 100), Percentile(bias, 50), Percentile(s.rate_hz_per_ap, 0),
-                Percentile(s.rate_hz_per_ap, 100));
+    std::printf(
+        "  per-AP (%zu APs) lag-1 %.2f–%.2f, |bias| %.1f–%.1f° (median %.1f°), rate %.1f–%.1f Hz\n",
+        s.lag1_per_ap.size(), Percentile(s.lag1_per_ap, 0), Percentile(s.lag1_per_ap, 100),
+        Percentile(bias, 0), Percentile(bias, 100), Percentile(bias, 50),
+        Percentile(s.rate_hz_per_ap, 0), Percentile(s.rate_hz_per_ap, 100));
   }
   std::printf("  (targets: bias 3–7°, updates 11–14 Hz)\n");
   std::printf("  in bad stretches                   %6.1f%%\n", 100 * s.bad_fraction);
-  std::printf("  bad stretch median / 90th / max    %5.2f / %5.2f / %5.2f s   ~0.5 s, up to 12 s (%zu)\n",
-              s.bad_median_s, s.bad_p90_s, s.bad_max_s, s.bad_count);
-  std::printf("  runs |error|>20° median / max      %5.2f / %5.2f s\n", s.run20_median_s, s.run20_max_s);
+  std::printf(
+      "  bad stretch median / 90th / max    %5.2f / %5.2f / %5.2f s   ~0.5 s, up to 12 s (%zu)\n",
+      s.bad_median_s, s.bad_p90_s, s.bad_max_s, s.bad_count);
+  std::printf("  runs |error|>20° median / max      %5.2f / %5.2f s\n", s.run20_median_s,
+              s.run20_max_s);
   if (array == ArrayKind::kLinear) {
     std::printf("  beyond 75°: share over 45°         %6.1f%%  (>50%%, %zu bearings)\n",
                 100 * s.frac_over_45_beyond_75, s.count_beyond_75);
-    std::printf("  beyond 60°: share mirrored         %6.1f%%  (%zu bearings; mirror-prone APs only)\n",
-                100 * s.frac_mirrored_beyond_60, s.count_beyond_60);
-    std::printf("  within 60°: median / 90th / >45°   %5.1f° / %5.1f° / %4.1f%%\n", s.within_60_median_deg,
-                s.within_60_p90_deg, 100 * s.within_60_frac_over_45);
+    std::printf(
+        "  beyond 60°: share mirrored         %6.1f%%  (%zu bearings; mirror-prone APs only)\n",
+        100 * s.frac_mirrored_beyond_60, s.count_beyond_60);
+    std::printf("  within 60°: median / 90th / >45°   %5.1f° / %5.1f° / %4.1f%%\n",
+                s.within_60_median_deg, s.within_60_p90_deg, 100 * s.within_60_frac_over_45);
   }
 }
 
@@ -160,7 +171,8 @@ void PrintRssiTable(viwid::sim::ScenarioConfig c) {
       t_all += total[i][w];
     }
   }
-  std::printf("  overall %.1f%% of %ld scheduled updates\n", 100.0 * k_all / std::max(1L, t_all), t_all);
+  std::printf("  overall %.1f%% of %ld scheduled updates\n", 100.0 * k_all / std::max(1L, t_all),
+              t_all);
 }
 
 }  // namespace
@@ -174,30 +186,38 @@ int main(int argc, char** argv) {
   try {
     for (int k = 0; k < args.seeds; ++k) {
       const uint64_t seed = args.seed + static_cast<uint64_t>(k);
-      viwid::sim::ScenarioConfig c =
-          args.preset == "office-3h" ? viwid::sim::LongOfficeScenario(args.odometry, seed)
-                                     : viwid::sim::OfficeScenario(args.odometry, 1380.0, seed);
+      viwid::sim::ScenarioConfig c = args.preset == "office-3h"
+                                         ? viwid::sim::LongOfficeScenario(args.odometry, seed)
+                                         : viwid::sim::OfficeScenario(args.odometry, 1380.0, seed);
       if (args.duration_s > 0) c.duration_s = args.duration_s;
       c.odometry.rate_hz = args.rate_hz;
       c.SetArray(args.array);
       const auto t0 = std::chrono::steady_clock::now();
       const viwid::sim::SimulatedRun run = viwid::sim::Simulate(c);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      const auto b = viwid::sim::ComputeBearingStats(run.bearings, static_cast<int>(run.aps.size()));
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const auto b =
+          viwid::sim::ComputeBearingStats(run.bearings, static_cast<int>(run.aps.size()));
       const auto o = viwid::sim::ComputeOdometryStats(run);
       const auto r = viwid::sim::ComputeRssiPeakStats(run);
       std::printf("=== %s, %s odometry, %s array, %.0f s, seed %llu: simulated in %.0f ms\n",
-                  c.name.c_str(), viwid::sim::ToString(c.odometry.kind), viwid::sim::ToString(c.array.kind),
-                  c.duration_s, static_cast<unsigned long long>(seed), ms);
-      std::printf("path %.0f m, %zu poses, %zu bearings\n", o.path_length_m, run.truth.size(), run.bearings.size());
+                  c.name.c_str(), viwid::sim::ToString(c.odometry.kind),
+                  viwid::sim::ToString(c.array.kind), c.duration_s,
+                  static_cast<unsigned long long>(seed), ms);
+      std::printf("path %.0f m, %zu poses, %zu bearings\n", o.path_length_m, run.truth.size(),
+                  run.bearings.size());
       if (k == 0 || args.seeds == 1) PrintBearings(b, c.array.kind);
-      std::printf("odometry-only XY error (unaligned): median %.2f m, 90th %.2f m, max %.2f m, final %.2f m "
-                  "(%.2f%% of path); yaw median %.1f°, max %.1f°; drift over %.0f m segments median %.2f%%, "
-                  "90th %.2f%%\n",
-                  o.median_m, o.p90_m, o.max_m, o.final_m, 100 * o.final_m / o.path_length_m, o.yaw_median_deg,
-                  o.yaw_max_deg, o.segment_m, o.drift_median_pct, o.drift_p90_pct);
+      std::printf(
+          "odometry-only XY error (unaligned): median %.2f m, 90th %.2f m, max %.2f m, final %.2f "
+          "m "
+          "(%.2f%% of path); yaw median %.1f°, max %.1f°; drift over %.0f m segments median "
+          "%.2f%%, "
+          "90th %.2f%%\n",
+          o.median_m, o.p90_m, o.max_m, o.final_m, 100 * o.final_m / o.path_length_m,
+          o.yaw_median_deg, o.yaw_max_deg, o.segment_m, o.drift_median_pct, o.drift_p90_pct);
       std::printf("RSSI peak -> AP distance, XY (global / first peak):");
-      for (size_t i = 0; i < r.global_xy_m.size(); ++i) std::printf("  %.2f/%.2f", r.global_xy_m[i], r.first_xy_m[i]);
+      for (size_t i = 0; i < r.global_xy_m.size(); ++i)
+        std::printf("  %.2f/%.2f", r.global_xy_m[i], r.first_xy_m[i]);
       std::printf(" m   (DESIGN §6: 0.5–4.4 m)\n");
       if (args.rssi_table && k == 0) PrintRssiTable(c);
       for (viwid::sim::SimulatedBearing bb : run.bearings) {
@@ -219,17 +239,21 @@ int main(int argc, char** argv) {
   }
   if (args.seeds > 1) {
     using viwid::sim::Percentile;
-    std::printf("=== over %d seeds: odometry median-of-medians %.2f m (range %.2f–%.2f), median 90th %.2f m, "
-                "median final %.2f m; bearing median %.1f° (%.1f–%.1f), 90th %.1f° (%.1f–%.1f)\n",
-                args.seeds, Percentile(medians, 50), Percentile(medians, 0), Percentile(medians, 100),
-                Percentile(p90s, 50), Percentile(finals, 50), Percentile(bmed, 50), Percentile(bmed, 0),
-                Percentile(bmed, 100), Percentile(bp90, 50), Percentile(bp90, 0), Percentile(bp90, 100));
-    std::printf("=== drift over 10 m segments, median over seeds: %.2f%%\n", Percentile(drifts, 50));
+    std::printf(
+        "=== over %d seeds: odometry median-of-medians %.2f m (range %.2f–%.2f), median 90th %.2f "
+        "m, "
+        "median final %.2f m; bearing median %.1f° (%.1f–%.1f), 90th %.1f° (%.1f–%.1f)\n",
+        args.seeds, Percentile(medians, 50), Percentile(medians, 0), Percentile(medians, 100),
+        Percentile(p90s, 50), Percentile(finals, 50), Percentile(bmed, 50), Percentile(bmed, 0),
+        Percentile(bmed, 100), Percentile(bp90, 50), Percentile(bp90, 0), Percentile(bp90, 100));
+    std::printf("=== drift over 10 m segments, median over seeds: %.2f%%\n",
+                Percentile(drifts, 50));
     std::printf("=== pooled over %d seeds:\n", args.seeds);
     PrintBearings(viwid::sim::ComputeBearingStats(pooled, pooled_aps), array);
-    std::printf("RSSI peak -> AP distance XY over %zu APs: 10th %.2f, median %.2f, 90th %.2f, max %.2f m\n",
-                peaks.size(), Percentile(peaks, 10), Percentile(peaks, 50), Percentile(peaks, 90),
-                Percentile(peaks, 100));
+    std::printf(
+        "RSSI peak -> AP distance XY over %zu APs: 10th %.2f, median %.2f, 90th %.2f, max %.2f m\n",
+        peaks.size(), Percentile(peaks, 10), Percentile(peaks, 50), Percentile(peaks, 90),
+        Percentile(peaks, 100));
   }
   return 0;
 }

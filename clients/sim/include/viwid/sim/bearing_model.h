@@ -72,9 +72,9 @@ class BearingErrorProcess {
   int wall_ = -1;
   double beta_ = 1.0;
   double magnitude_ = 0.0;  // drawn |offset| of the current stretch
-  double offset_ = 0.0;   // current bad offset
-  double drift_ = 0.0;    // random walk on top of it
-  double lin_z_ = 0.0;    // AR(1) unit state of the end-fire error
+  double offset_ = 0.0;     // current bad offset
+  double drift_ = 0.0;      // random walk on top of it
+  double lin_z_ = 0.0;      // AR(1) unit state of the end-fire error
   double mirror_end_ = -1.0;
 };
 

@@ -39,7 +39,7 @@ struct CsiStreamOptions {
   int channel = 42;               // 5210 MHz, 80 MHz
   csi::Bandwidth bandwidth = csi::Bandwidth::k80MHz;
   int num_tx = 1;
-  int linear_num_antennas = 4;    // linear array: λ/2 spacing at the channel
+  int linear_num_antennas = 4;  // linear array: λ/2 spacing at the channel
   double ceiling_height_m = 3.0;
   double wall_reflection_amplitude = 0.4;
   double floor_reflection_amplitude = 0.3;
@@ -48,17 +48,17 @@ struct CsiStreamOptions {
   // exponential per subcarrier and antenna.
   int max_interior_reflections = 4;
   double noise_floor_dbm = -92.0;
-  double min_rssi_dbm = -90.0;    // receiver sensitivity
-  double fading_sigma_db = 3.0;   // per packet
+  double min_rssi_dbm = -90.0;   // receiver sensitivity
+  double fading_sigma_db = 3.0;  // per packet
   bool inject_bearing_errors = true;
   double max_injection_gap_s = 0.25;
-  Impairments impairments;        // random common phase and STO by default
+  Impairments impairments;  // random common phase and STO by default
 };
 
 struct CsiPacketInfo {
   int ap_index = 0;
-  double true_azimuth_rad = 0.0;     // array frame, exact
-  double injected_error_rad = 0.0;   // rotation applied (0 when not injected)
+  double true_azimuth_rad = 0.0;    // array frame, exact
+  double injected_error_rad = 0.0;  // rotation applied (0 when not injected)
   double snr_db = 0.0;
   int walls_crossed = 0;
   bool nlos = false;

@@ -4,20 +4,19 @@
 // reflectors (image sources) for the CSI mode.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace viwid::sim {
 
 struct FloorSpec {
-  double width_m = 20.0;            // x extent
-  double depth_m = 25.0;            // y extent
+  double width_m = 20.0;  // x extent
+  double depth_m = 25.0;  // y extent
   double corridor_width_m = 2.0;
-  double corridor_offset_m = 1.5;   // outer corridors' centre lines from the outer walls
-  double block_spacing_m = 10.0;    // target distance between parallel corridors
+  double corridor_offset_m = 1.5;  // outer corridors' centre lines from the outer walls
+  double block_spacing_m = 10.0;   // target distance between parallel corridors
   double door_width_m = 1.0;
-  bool interior_walls = true;       // false: one open hall (corridor graph only)
+  bool interior_walls = true;  // false: one open hall (corridor graph only)
 };
 
 struct FloorWall {

@@ -23,11 +23,11 @@ enum class Stream : uint64_t {
   kPath = 1,
   kOdometry = 2,
   kApLayout = 3,
-  kBearing = 100,   // + AP index
-  kShadowing = 200, // + AP index
-  kNlos = 300,      // + AP index
-  kFading = 400,    // + AP index
-  kCsi = 500,       // + AP index
+  kBearing = 100,    // + AP index
+  kShadowing = 200,  // + AP index
+  kNlos = 300,       // + AP index
+  kFading = 400,     // + AP index
+  kCsi = 500,        // + AP index
 };
 
 inline uint64_t StreamSeed(uint64_t seed, Stream s, uint64_t index = 0) {

@@ -7,10 +7,9 @@
 // values; fading is white per update.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "viwid/sim/scenario.h"
 

@@ -23,9 +23,9 @@ struct BearingErrorStats {
   // than 0.5 s), pooled over APs, and per AP.
   double lag1_correlation = 0;
   std::vector<double> lag1_per_ap;
-  std::vector<double> bias_deg_per_ap;   // median signed error per AP
-  std::vector<double> rate_hz_per_ap;    // 1 / median interval between updates
-  double bad_fraction = 0;               // share of bearings inside a bad stretch
+  std::vector<double> bias_deg_per_ap;                     // median signed error per AP
+  std::vector<double> rate_hz_per_ap;                      // 1 / median interval between updates
+  double bad_fraction = 0;                                 // share of bearings inside a bad stretch
   double bad_error_median_deg = 0, bad_error_p90_deg = 0;  // |error| inside bad stretches
   // Bad stretches as seen in the emitted bearings (runs of in_bad_stretch;
   // duration = last − first + one update interval).

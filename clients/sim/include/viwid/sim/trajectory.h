@@ -4,18 +4,17 @@
 // odometry samples).
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
 
 namespace viwid::sim {
 
 struct TrajectorySegment {
   enum class Kind { kStraight, kArc, kRotate, kPause };
   Kind kind = Kind::kPause;
-  double t0_s = 0.0;        // start, seconds since the trajectory's start
+  double t0_s = 0.0;  // start, seconds since the trajectory's start
   double duration_s = 0.0;
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
   double yaw0 = 0.0;
@@ -55,13 +54,12 @@ struct FloorPlan;
 // Builds a trajectory through `waypoints` (start at the first, heading to the
 // second). Consecutive duplicates are ignored. Throws std::invalid_argument on
 // fewer than two distinct waypoints or bad speeds.
-Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints,
-                           const PathSpec& spec, int64_t start_time_ns,
-                           uint64_t seed);
+Trajectory BuildTrajectory(const std::vector<Eigen::Vector2d>& waypoints, const PathSpec& spec,
+                           int64_t start_time_ns, uint64_t seed);
 
 // Generates a path on the floor plan lasting at least duration_s (office
 // loops with revisits and room visits, or laps of the outer corridor).
-Trajectory GeneratePath(const FloorPlan& floor, const PathSpec& spec,
-                        double duration_s, int64_t start_time_ns, uint64_t seed);
+Trajectory GeneratePath(const FloorPlan& floor, const PathSpec& spec, double duration_s,
+                        int64_t start_time_ns, uint64_t seed);
 
 }  // namespace viwid::sim
