@@ -3,12 +3,25 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
 #include "viwid/csi/packet_check.h"
 
 namespace viwid::csi {
+namespace {
+
+// a - b in ns, saturated: timestamps are untrusted and may be far apart.
+int64_t ElapsedNs(int64_t a, int64_t b) {
+  int64_t d = 0;
+  if (__builtin_sub_overflow(a, b, &d)) {
+    return a > b ? std::numeric_limits<int64_t>::max() : std::numeric_limits<int64_t>::min();
+  }
+  return d;
+}
+
+}  // namespace
 
 std::string ValidateFrontendOptions(const FrontendOptions& o) {
   if (!(o.window_s > 0.0) || o.window_s > 60.0) return "window_s must be in (0, 60]";
@@ -137,7 +150,7 @@ Frontend::Transmitter* Frontend::FindOrCreate(const std::string& id, int64_t t_n
     for (auto j = transmitters_.begin(); j != transmitters_.end(); ++j) {
       if (j->second->last_t_ns < idlest->second->last_t_ns) idlest = j;
     }
-    const double idle_s = 1e-9 * static_cast<double>(t_ns - idlest->second->last_t_ns);
+    const double idle_s = 1e-9 * static_cast<double>(ElapsedNs(t_ns, idlest->second->last_t_ns));
     if (!(idle_s > options_.transmitter_idle_s)) {
       *why = PacketResult::kTooManyTransmitters;
       return nullptr;
@@ -182,7 +195,7 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
   tx->has_packet = true;
   // Slide the window: keep packets with t > t_new - window, at most max - 1 old ones.
   const auto window_ns = static_cast<int64_t>(std::llround(options_.window_s * 1e9));
-  while (tx->size > 0 && (tx->oldest().t_ns <= p.t_ns - window_ns ||
+  while (tx->size > 0 && (ElapsedNs(p.t_ns, tx->oldest().t_ns) >= window_ns ||
                           tx->size >= static_cast<size_t>(options_.max_window_packets))) {
     tx->PopOldest();
   }
@@ -204,7 +217,7 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
   if (tx->size < static_cast<size_t>(options_.min_window_packets)) return out;
   bool due = options_.emit_rate_hz <= 0.0 || !tx->emitted;
   if (!due) {
-    const double since_s = 1e-9 * static_cast<double>(p.t_ns - tx->last_emit_ns);
+    const double since_s = 1e-9 * static_cast<double>(ElapsedNs(p.t_ns, tx->last_emit_ns));
     due = since_s * options_.emit_rate_hz >= 1.0 - 1e-9;
   }
   if (!due) return out;

@@ -37,10 +37,10 @@ int FftSize(Bandwidth bw) {
 
 int BandwidthMhz(Bandwidth bw) { return FftSize(bw) * 5 / 16; }
 
-const std::vector<int>& DataSubcarriers(Bandwidth bw) {
-  static const std::vector<int> k20 = MakeTable(28, 0, {7, 21});
-  static const std::vector<int> k40 = MakeTable(58, 1, {11, 25, 53});
-  static const std::vector<int> k80 = MakeTable(122, 1, {11, 39, 75, 103});
+namespace {
+
+const std::vector<int>& ByBandwidth(Bandwidth bw, const std::vector<int>& k20,
+                                    const std::vector<int>& k40, const std::vector<int>& k80) {
   static const std::vector<int> none;
   switch (bw) {
     case Bandwidth::k20MHz: return k20;
@@ -51,18 +51,20 @@ const std::vector<int>& DataSubcarriers(Bandwidth bw) {
   return none;
 }
 
+}  // namespace
+
+const std::vector<int>& DataSubcarriers(Bandwidth bw) {
+  static const std::vector<int> k20 = MakeTable(28, 0, {7, 21});
+  static const std::vector<int> k40 = MakeTable(58, 1, {11, 25, 53});
+  static const std::vector<int> k80 = MakeTable(122, 1, {11, 39, 75, 103});
+  return ByBandwidth(bw, k20, k40, k80);
+}
+
 const std::vector<int>& FullFftSubcarriers(Bandwidth bw) {
   static const std::vector<int> k20 = MakeFull(64);
   static const std::vector<int> k40 = MakeFull(128);
   static const std::vector<int> k80 = MakeFull(256);
-  static const std::vector<int> none;
-  switch (bw) {
-    case Bandwidth::k20MHz: return k20;
-    case Bandwidth::k40MHz: return k40;
-    case Bandwidth::k80MHz: return k80;
-    case Bandwidth::kUnknown: break;
-  }
-  return none;
+  return ByBandwidth(bw, k20, k40, k80);
 }
 
 std::optional<double> ChannelCenterFrequencyHz(int channel) {

@@ -123,6 +123,25 @@ TEST(BadInput, UnsortedOrDuplicateTimestampsPerTransmitter) {
   EXPECT_EQ(f.counters().accepted, 3u);
 }
 
+TEST(BadInput, ExtremeTimestampsDoNotOverflow) {
+  FrontendOptions o = testing::OnDemand();
+  o.window_s = 0.5;
+  o.emit_rate_hz = 10.0;
+  o.max_transmitters = 1;
+  Frontend f(o, ArrayGeometry::Square19mm());
+  CsiPacket p = Good();
+  p.t_ns = std::numeric_limits<int64_t>::min() + 1;
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  p.t_ns = std::numeric_limits<int64_t>::max() - 1;
+  const AddResult r = f.AddPacket(p);
+  EXPECT_EQ(r.result, PacketResult::kAccepted);
+  ASSERT_TRUE(r.bearing);
+  EXPECT_EQ(r.bearing->packet_count, 1);  // the old packet left the window
+  p.transmitter = "other";  // the only slot was used 1 ns ago: no room
+  p.t_ns = std::numeric_limits<int64_t>::max();
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kTooManyTransmitters);
+}
+
 TEST(BadInput, TooManyTransmitters) {
   FrontendOptions o = testing::OnDemand();
   o.max_transmitters = 2;

@@ -5,6 +5,7 @@
 //   (b) PcabPerPacket   (a) + eigen-solve + azimuth search for every packet
 //   (c) Fft2dPerPacket  2D-FFT bearing for every packet (window of 1 packet)
 //   (d) MusicPerPacket  (a) + MUSIC for every packet
+//   Fft2dAllDelaysPerPacket: (c) over every delay bin (no +-400 ns limit)
 // Run: csi_bench --benchmark_repetitions=5 --benchmark_format=json
 #include <random>
 #include <vector>
@@ -81,6 +82,18 @@ void BM_Fft2dPerPacket(benchmark::State& state) {
   Run(state, o);
 }
 
+// The same over every delay bin (fft2d_max_delay_s = 0: no +-400 ns limit),
+// i.e. the textbook full 2D transform.
+void BM_Fft2dAllDelaysPerPacket(benchmark::State& state) {
+  csi::FrontendOptions o;
+  o.algorithm = csi::Algorithm::kFft2d;
+  o.emit_rate_hz = 0.0;
+  o.min_window_packets = 1;
+  o.max_window_packets = 1;
+  o.estimator.fft2d_max_delay_s = 0.0;
+  Run(state, o);
+}
+
 void BM_MusicPerPacket(benchmark::State& state) {
   csi::FrontendOptions o;
   o.algorithm = csi::Algorithm::kMusic;
@@ -106,6 +119,7 @@ void BM_PacketCovarianceOnly(benchmark::State& state) {
 BENCHMARK(BM_Covariance)->Arg(234)->Arg(52);
 BENCHMARK(BM_PcabPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_Fft2dPerPacket)->Arg(234)->Arg(52);
+BENCHMARK(BM_Fft2dAllDelaysPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_MusicPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_PacketCovarianceOnly)->Arg(234)->Arg(52);
 
