@@ -19,3 +19,20 @@ target_link_libraries(viwid_clients_daemon_test PRIVATE viwid_tool_core viwid_cl
   viwid_daemon_test_harness GTest::gtest_main viwid_warnings)
 target_include_directories(viwid_clients_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/test/daemon)
 gtest_discover_tests(viwid_clients_daemon_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+
+# The Python client against a real viwidd (Debian's /usr/bin/python3: the
+# python3 on PATH may lack python3-zmq and python3-protobuf).
+add_test(NAME clients.python_client
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/client_test.py $<TARGET_FILE:viwidd>)
+set_tests_properties(clients.python_client PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 90)
+
+# The installed package: find_package(viwid) + viwid::client from a project
+# outside this tree, against a temporary install prefix.
+add_test(NAME clients.install_find_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+          -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+set_tests_properties(clients.install_find_package PROPERTIES TIMEOUT 120)
