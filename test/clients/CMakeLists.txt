@@ -5,7 +5,10 @@ set(VIWID_CLIENT_TESTS
   ap_map_io_test.cc
   bearings_csv_test.cc
   eval_test.cc
+  cli_test.cc
+  import_test.cc
   npy_test.cc
+  simulate_test.cc
   tum_test.cc)
 add_executable(viwid_clients_test ${VIWID_CLIENT_TESTS})
 target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP

@@ -1,0 +1,63 @@
+// The `viwid` command line: --help everywhere, exit statuses, and eval from
+// files against hand-computed values.
+#include <gtest/gtest.h>
+
+#include "tool_runner.h"
+#include "viwid/tool/commands.h"
+#include "viwid/tool/text.h"
+
+namespace viwid::tool {
+namespace {
+
+using testing::Viwid;
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const CommandInfo& c : Commands()) {
+    ::testing::internal::CaptureStdout();
+    EXPECT_EQ(Viwid({c.name, "--help"}), 0) << c.name;
+    const std::string out = ::testing::internal::GetCapturedStdout();
+    EXPECT_NE(out.find(std::string("usage: viwid ") + c.name), std::string::npos) << out;
+  }
+  EXPECT_EQ(Viwid({"--help"}), 0);
+}
+
+TEST(Cli, WrongUsageExitsWithTwoAndErrorsWithOne) {
+  EXPECT_EQ(Viwid({}), 2);
+  EXPECT_EQ(Viwid({"frobnicate"}), 2);
+  EXPECT_EQ(Viwid({"eval", "--no-such-option"}), 2);
+  EXPECT_EQ(Viwid({"eval", "--groundtruth", "x.tum"}), 2);
+  EXPECT_EQ(Viwid({"replay", "r", "--fast", "--speed", "2"}), 2);
+  EXPECT_EQ(Viwid({"eval", "--groundtruth", "/nonexistent.tum", "--estimate", "/nonexistent.tum"}), 1);
+  EXPECT_EQ(Viwid({"replay", "/nonexistent.viwidrec"}), 1);
+  // No daemon at this endpoint: an error after the timeout, not a hang.
+  EXPECT_EQ(Viwid({"status", "--endpoint", "ipc://" + ::testing::TempDir() + "/none.sock",
+                   "--timeout-ms", "100"}),
+            1);
+}
+
+TEST(Cli, EvalFromFilesWithTheOdometryBaselineAndApsInJson) {
+  const std::string d = ::testing::TempDir();
+  WriteFileText(d + "/gt.tum",
+                "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0 0 0 0 0 1\n3 3 0 0 0 0 0 1\n");
+  // Estimate: y errors 0, 0.1, 0.2, 0.3 (median 0.15); odometry: 0, 1, 2, 3 (median 1.5).
+  WriteFileText(d + "/est.tum",
+                "0 0 0 0 0 0 0 1\n1 1 0.1 0 0 0 0 1\n2 2 0.2 0 0 0 0 1\n3 3 0.3 0 0 0 0 1\n");
+  WriteFileText(d + "/odo.tum", "0 0 0 0 0 0 0 1\n1 1 1 0 0 0 0 1\n2 2 2 0 0 0 0 1\n3 3 3 0 0 0 0 1\n");
+  WriteFileText(d + "/apt.csv", "ap_id,x,y,z\na,1,1,2.5\n");
+  WriteFileText(d + "/ape.csv", "ap_id,x,y,z\na,1,1.5,2.5\n");
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(Viwid({"eval", "--groundtruth", d + "/gt.tum", "--estimate", d + "/est.tum",
+                   "--odometry", d + "/odo.tum", "--aps-truth", d + "/apt.csv", "--aps",
+                   d + "/ape.csv", "--json", d + "/e.json"}),
+            0);
+  const std::string table = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(table.find("0.150        1.500"), std::string::npos) << table;
+  const std::string json = ReadFileText(d + "/e.json");
+  // estimate.unaligned.trans_xy_m.median = 0.15, odometry's = 1.5, AP error 0.5.
+  EXPECT_NE(json.find("\"trans_xy_m\":{\"n\":4,\"mean\":0.15,\"rmse\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"trans_xy_m\":{\"n\":4,\"mean\":1.5,\"rmse\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"error_m\":0.5"), std::string::npos) << json;
+}
+
+}  // namespace
+}  // namespace viwid::tool
