@@ -16,8 +16,9 @@
 namespace viwid::csi::eval {
 
 struct Trial {
-  double true_azimuth_rad = 0.0;
+  double true_azimuth_rad = 0.0;   // at the window centre (the bearing's time)
   std::vector<CsiPacket> packets;  // one window, time-ordered
+  std::vector<double> packet_truth;  // true azimuth at each packet
 };
 
 struct SetConfig {
@@ -29,6 +30,10 @@ struct SetConfig {
   int channel = 42;
   Bandwidth bandwidth = Bandwidth::k80MHz;
   bool linear = false;              // 4-antenna lambda/2 linear array instead of the square
+  // Geometric instead of statistical multipath: a 12 m x 9 m x 3 m room
+  // (walls |r| = 0.4, floor/ceiling 0.3, first-order image sources), the AP
+  // at 2.8 m, the array at 0.3 m with a random yaw, >= 2 m apart.
+  bool room = false;
   sim::MultipathOptions multipath;
   uint64_t seed = 1;
 };
@@ -48,7 +53,31 @@ inline std::vector<Trial> MakeSet(const SetConfig& c) {
   sim::Impairments imp;  // random common phase + STO, calibrated hardware
   const sim::ChannelSimulator simulator(radio, imp);
   std::vector<Trial> set;
-  for (int t = 0; t < c.trials; ++t) {
+  sim::Scene scene;
+  scene.reflectors = sim::BoxRoom(0.0, 0.0, 12.0, 9.0, 0.0, 3.0, 0.4, 0.3);
+  for (int t = 0; t < c.trials && c.room; ++t) {
+    Trial trial;
+    const Eigen::Vector3d ap(0.5 + 11.0 * uni(rng), 0.5 + 8.0 * uni(rng), 2.8);
+    Eigen::Vector3d start;
+    do {
+      start = Eigen::Vector3d(0.5 + 11.0 * uni(rng), 0.5 + 8.0 * uni(rng), 0.3);
+    } while ((start - ap).head<2>().norm() < 2.0);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(2.0 * kPi * uni(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const double heading = 2.0 * kPi * uni(rng);
+    const Eigen::Vector3d step = (c.speed_mps / c.packet_rate_hz) *
+                                 Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
+    for (int i = 0; i < c.packets_per_window; ++i) {
+      pose.translation() = start + static_cast<double>(i) * step;
+      trial.packet_truth.push_back(sim::TrueAzimuth(pose, ap));
+      if (i == c.packets_per_window / 2) trial.true_azimuth_rad = trial.packet_truth.back();
+      const sim::PathSet paths = sim::GeometricPaths(array, pose, ap, scene, simulator.center_frequency_hz());
+      const auto t_ns = static_cast<int64_t>(std::llround(1e9 * (1.0 + t * 10.0 + i / c.packet_rate_hz)));
+      trial.packets.push_back(simulator.Packet(array, paths, c.snr_db, t_ns, rng));
+    }
+    set.push_back(std::move(trial));
+  }
+  for (int t = 0; t < c.trials && !c.room; ++t) {
     Trial trial;
     trial.true_azimuth_rad = c.linear ? (-80.0 + 160.0 * uni(rng)) * kPi / 180.0
                                       : WrapAngle(2.0 * kPi * uni(rng));
@@ -60,6 +89,7 @@ inline std::vector<Trial> MakeSet(const SetConfig& c) {
       const sim::PathSet moved = sim::TranslatePaths(paths, static_cast<double>(i) * step);
       const auto t_ns = static_cast<int64_t>(std::llround(1e9 * (1.0 + t * 10.0 + i / c.packet_rate_hz)));
       trial.packets.push_back(simulator.Packet(array, moved, c.snr_db, t_ns, rng));
+      trial.packet_truth.push_back(trial.true_azimuth_rad);
     }
     set.push_back(std::move(trial));
   }
@@ -88,9 +118,9 @@ inline std::vector<double> Errors(const SetConfig& c, const std::vector<Trial>& 
   };
   for (const Trial& trial : set) {
     Frontend f(o, SetArray(c));
-    for (const CsiPacket& p : trial.packets) {
-      const AddResult r = f.AddPacket(p);
-      if (window_packets == 1) record(r.bearing, trial.true_azimuth_rad);
+    for (size_t i = 0; i < trial.packets.size(); ++i) {
+      const AddResult r = f.AddPacket(trial.packets[i]);
+      if (window_packets == 1) record(r.bearing, trial.packet_truth[i]);
     }
     if (window_packets != 1) record(f.EstimateNow(trial.packets.front().transmitter), trial.true_azimuth_rad);
   }

@@ -29,7 +29,7 @@ struct Regime {
 std::vector<Regime> Regimes(int trials, double snr, uint64_t seed) {
   std::vector<Regime> r;
   auto add = [&](const char* name, const char* description, Bandwidth bw, double min_ns,
-                 double max_ns, bool linear, bool nlos) {
+                 double max_ns, bool linear, bool nlos, bool room = false) {
     eval::SetConfig c;
     c.trials = trials;
     c.snr_db = snr;
@@ -40,6 +40,7 @@ std::vector<Regime> Regimes(int trials, double snr, uint64_t seed) {
     c.multipath.max_excess_delay_s = max_ns * 1e-9;
     c.linear = linear;
     c.multipath.nlos = nlos;
+    c.room = room;
     r.push_back({name, description, c});
   };
   add("square80_resolvable", "square, 80 MHz, excess delays 5-60 ns", Bandwidth::k80MHz, 5, 60, false, false);
@@ -48,6 +49,8 @@ std::vector<Regime> Regimes(int trials, double snr, uint64_t seed) {
   add("square20_resolvable", "square, 20 MHz, excess delays 5-60 ns", Bandwidth::k20MHz, 5, 60, false, false);
   add("square20_close", "square, 20 MHz, excess delays 0-15 ns", Bandwidth::k20MHz, 0, 15, false, false);
   add("linear80_resolvable", "linear l/2, 80 MHz, 5-60 ns, |az| <= 80 deg", Bandwidth::k80MHz, 5, 60, true, false);
+  add("room80", "square, 80 MHz, 12x9x3 m room, image sources", Bandwidth::k80MHz, 0, 0, false, false, true);
+  add("room20", "square, 20 MHz, 12x9x3 m room, image sources", Bandwidth::k20MHz, 0, 0, false, false, true);
   add("square80_nlos", "square, 80 MHz, 5-60 ns, direct path x0.1", Bandwidth::k80MHz, 5, 60, false, true);
   return r;
 }
