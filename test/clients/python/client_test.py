@@ -38,6 +38,7 @@ class DaemonTest(unittest.TestCase):
             except viwid.ControlError:
                 if time.time() > deadline or self.proc.poll() is not None:
                     self.fail("viwidd did not come up: " + self._log())
+        self.control.close()
         self.control = viwid.ControlClient(self.eps.control, timeout_ms=3000)
 
     def tearDown(self):
@@ -82,7 +83,7 @@ class DaemonTest(unittest.TestCase):
                 self.assertTrue(pub.send_odometry(odo, timeout_ms=1000))
                 sent[t] = (0.05 * i, 0.02 * i)
         got = {}
-        deadline = time.time() + 10
+        deadline = time.time() + 10  # generous: CI machines are busy
         while len(got) < n and time.time() < deadline:
             m = sub.receive(200)
             if m and m[0] == "pose":
