@@ -130,8 +130,8 @@ class Daemon::Impl {
     }
   }
 
-  void Stop() {
-    if (!running_) return;
+  bool Stop(std::chrono::milliseconds budget) {
+    if (!running_) return clean_;
     running_ = false;
     const auto t0 = std::chrono::steady_clock::now();
     notifier_.Stopping("stopping: draining and saving the AP map");
@@ -141,14 +141,34 @@ class Daemon::Impl {
     ingest_thread_.join();
     control_thread_.join();
     rt_.stop_estimator.store(true);
-    estimator_thread_.join();
-    rt_.stop_publisher.store(true);
-    publisher_thread_.join();
+    // The estimator drains, flushes and takes the final map; a single update
+    // that runs long (a huge window) must not hold the process hostage.
+    while (!rt_.estimator_done.load() && std::chrono::steady_clock::now() - t0 < budget) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    clean_ = rt_.estimator_done.load();
+    if (clean_) {
+      estimator_thread_.join();
+      rt_.stop_publisher.store(true);
+      publisher_thread_.join();
+    } else {
+      LOG(WARNING) << "stopping: the estimator thread is still inside an update after "
+                   << budget.count() << " ms; saving the latest map snapshot instead of the "
+                   << "final map and exiting without waiting for it";
+      rt_.stop_publisher.store(true);
+    }
     WriteCheckpoint();
     const v1::Status s = BuildStatus(rt_);
     LOG(INFO) << "stopped in "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
               << " s; " << StatusLine(s);
+    if (!clean_) {
+      // Leave the threads to the process exit; detaching keeps ~thread quiet
+      // should the caller destroy the Daemon anyway.
+      estimator_thread_.detach();
+      publisher_thread_.detach();
+    }
+    return clean_;
   }
 
   v1::Status Status() const { return BuildStatus(rt_); }
@@ -252,6 +272,7 @@ class Daemon::Impl {
   std::unique_ptr<Pipeline> pipeline_;
   std::thread ingest_thread_, estimator_thread_, publisher_thread_, control_thread_;
   bool running_ = false;
+  bool clean_ = true;
   bool checkpoint_failing_ = false;
   std::string last_checkpoint_error_;
   std::chrono::steady_clock::time_point next_checkpoint_{}, next_watchdog_{},
@@ -267,10 +288,16 @@ std::unique_ptr<Daemon> Daemon::Create(const v1::DaemonConfig& config,
 }
 
 Daemon::Daemon(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-Daemon::~Daemon() { Stop(); }
+Daemon::~Daemon() {
+  if (!impl_->Stop(std::chrono::milliseconds(1500))) {
+    // Worker threads still run on the runtime state: keep it alive until the
+    // process ends (the caller is about to exit anyway).
+    static_cast<void>(impl_.release());
+  }
+}
 bool Daemon::Start(std::string* error) { return impl_->Start(error); }
 void Daemon::Tick() { impl_->Tick(); }
-void Daemon::Stop() { impl_->Stop(); }
+bool Daemon::Stop(std::chrono::milliseconds budget) { return impl_->Stop(budget); }
 v1::Status Daemon::Status() const { return impl_->Status(); }
 
 }  // namespace viwid::daemon

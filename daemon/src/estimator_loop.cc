@@ -79,9 +79,17 @@ class EstimatorLoop {
   }
 
   std::shared_ptr<const v1::ApMap> TakeMap() {
+    const auto t0 = std::chrono::steady_clock::now();
     auto map = std::make_shared<v1::ApMap>();
     ToProto(pipeline_->ApMap(), pipeline_->last_sensor_time_ns(), map.get());
     rt_->shared.SetMap(map);
+    // The AP map (with covariances) is computed on this thread; its cost
+    // delays the poses queued behind it, so it is worth watching.
+    const auto us = static_cast<uint64_t>(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    rt_->counters.other.Set("estimator/map_snapshot_us_last", us);
+    max_map_us_ = std::max(max_map_us_, us);
+    rt_->counters.other.Set("estimator/map_snapshot_us_max", max_map_us_);
     return map;
   }
 
@@ -157,6 +165,7 @@ class EstimatorLoop {
   PipelineOutput out_;
   SolveTimer timer_;
   uint64_t last_failures_ = 0;
+  uint64_t max_map_us_ = 0;
 };
 
 }  // namespace

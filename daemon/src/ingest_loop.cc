@@ -72,12 +72,16 @@ class Ingest {
       Reject(kind, io::ToString(v.reason), std::string("field ") + v.field);
       return true;
     }
-    rt_->counters.received.Add(kind);
-    if (!rt_->ingest_queue.TryPush(std::move(it), msg.size())) {
-      rt_->counters.dropped.Add("ingest_queue");
-      rt_->reject_log.Log("dropped/ingest_queue",
-                          "the estimator is behind; input dropped (queue full)");
+    // Odometry carries the poses (published at its rate): under a flood, CSI
+    // and bearings are shed first (they only get 3/4 of the queue).
+    const bool low_priority = !it.envelope.has_odometry();
+    if (!rt_->ingest_queue.TryPush(std::move(it), msg.size(), low_priority)) {
+      const std::string key = std::string("ingest_queue/") + kind;
+      rt_->counters.dropped.Add(key);
+      rt_->reject_log.Log("dropped/" + key, "the estimator is behind; input dropped (queue full)");
+      return true;
     }
+    rt_->counters.received.Add(kind);
     return true;
   }
 

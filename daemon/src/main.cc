@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <string>
@@ -139,6 +140,12 @@ int main(int argc, char** argv) {
     }
     daemon->Tick();
   }
-  daemon->Stop();
+  if (!daemon->Stop()) {
+    // A worker is still busy (see Daemon::Stop); the map is saved, so end
+    // the process now rather than wait for it or destroy state it uses.
+    google::FlushLogFiles(google::GLOG_INFO);
+    std::fflush(nullptr);
+    std::_Exit(0);
+  }
   return 0;
 }

@@ -39,7 +39,7 @@ target_link_libraries(daemon_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim
 gtest_discover_tests(daemon_pipeline_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 
 # Process tests that also need the simulated feed or the in-process pipeline.
-foreach(t daemon_end_to_end_test)
+foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon viwid_daemon_sim_feed viwid_daemon_test_harness
                         viwid_io GTest::gtest_main viwid_warnings)

@@ -41,6 +41,19 @@ TEST(BoundedQueue, RefusesWhenFullByBytes) {
   EXPECT_FALSE(r.TryPush(2, 1));
 }
 
+TEST(BoundedQueue, LowPriorityItemsLeaveTheLastQuarterFree) {
+  BoundedQueue<int> q(8, 800);
+  for (int i = 0; i < 6; ++i) EXPECT_TRUE(q.TryPush(i, 10, /*low_priority=*/true));
+  EXPECT_FALSE(q.TryPush(6, 10, true));
+  EXPECT_TRUE(q.TryPush(6, 10, false));
+  EXPECT_TRUE(q.TryPush(7, 10, false));
+  EXPECT_FALSE(q.TryPush(8, 10, false));
+  BoundedQueue<int> b(100, 400);
+  EXPECT_TRUE(b.TryPush(1, 250, true));
+  EXPECT_FALSE(b.TryPush(2, 100, true));  // 350 > 300
+  EXPECT_TRUE(b.TryPush(2, 100, false));  // 350 <= 400
+}
+
 TEST(BoundedQueue, PopTimesOutAndWakesOnPush) {
   BoundedQueue<int> q(2);
   EXPECT_FALSE(q.Pop(std::chrono::milliseconds(10)).has_value());

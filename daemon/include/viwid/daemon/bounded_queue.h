@@ -25,11 +25,15 @@ class BoundedQueue {
   BoundedQueue& operator=(const BoundedQueue&) = delete;
 
   // Appends unless the queue is full (by count or by bytes); never blocks.
-  bool TryPush(T item, size_t bytes = 0) {
+  // A low-priority item only gets the first 3/4 of either bound, so under a
+  // flood the last quarter stays free for high-priority items.
+  bool TryPush(T item, size_t bytes = 0, bool low_priority = false) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (items_.size() >= capacity_) return false;
-      if (max_bytes_ != 0 && !items_.empty() && bytes_ + bytes > max_bytes_) return false;
+      const size_t cap = low_priority ? capacity_ - capacity_ / 4 : capacity_;
+      const size_t max_bytes = low_priority ? max_bytes_ - max_bytes_ / 4 : max_bytes_;
+      if (items_.size() >= cap) return false;
+      if (max_bytes != 0 && !items_.empty() && bytes_ + bytes > max_bytes) return false;
       items_.emplace_back(std::move(item), bytes);
       bytes_ += bytes;
     }

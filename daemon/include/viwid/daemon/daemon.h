@@ -4,6 +4,7 @@
 // Start(), then Tick() every ~100 ms until a signal, then Stop().
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -33,8 +34,12 @@ class Daemon {
   void Tick();
   // Orderly shutdown: stop ingest and control, drain the estimator within a
   // bound, flush, publish the last messages, write the final checkpoint,
-  // close the sockets. Idempotent.
-  void Stop();
+  // close the sockets. Idempotent. Returns false when the estimator thread
+  // did not finish within `budget` (one update ran longer): the final
+  // checkpoint is then written from the latest map snapshot and the worker
+  // threads are left running, so the caller must end the process at once
+  // (std::_Exit) instead of destroying the Daemon.
+  bool Stop(std::chrono::milliseconds budget = std::chrono::milliseconds(1500));
 
   v1::Status Status() const;
 
