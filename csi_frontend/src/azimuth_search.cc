@@ -39,7 +39,28 @@ const Eigen::MatrixXcd& AzimuthSearch::GridSteering(double wavelength_m) {
   return steering_;
 }
 
-const Eigen::VectorXd& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, double wavelength_m) {
+namespace {
+
+// Four antennas: s_g += (sum_k S[g,k] u_k)^2 + (sum_k S[g,k] v_k)^2 with the
+// 8 coefficients fixed, one fused loop over g that the compiler vectorizes
+// (about 3x faster than eight separate axpy passes).
+void AddScores4(const Eigen::MatrixXf& s, const float* u, const float* v, float* out) {
+  const Eigen::Index g_count = s.rows();
+  const float* c[8];
+  for (int k = 0; k < 8; ++k) c[k] = s.col(k).data();
+  for (Eigen::Index g = 0; g < g_count; ++g) {
+    float re = 0.0f, im = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+      re += c[k][g] * u[k];
+      im += c[k][g] * v[k];
+    }
+    out[g] += re * re + im * im;
+  }
+}
+
+}  // namespace
+
+const Eigen::VectorXf& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, double wavelength_m) {
   EnsureWavelength(wavelength_m);
   // A^H W = (Br - j Bi)(Wr + j Wi) with B = A^T, i.e. one real product
   //   [Br Bi] [Wr  Wi; Wi  -Wr] = [Re(A^H W)  Im(A^H W)],
@@ -49,6 +70,19 @@ const Eigen::VectorXd& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, doub
   const Eigen::Index m = w.rows(), p = w.cols(), g = steering_split_.rows();
   column_.resize(g);
   power_.setZero(g);
+  if (m == 4) {
+    for (Eigen::Index j = 0; j < p; ++j) {
+      float u[8], v[8];  // [wr; wi] and [wi; -wr]
+      for (int k = 0; k < 4; ++k) {
+        u[k] = static_cast<float>(w(k, j).real());
+        u[4 + k] = static_cast<float>(w(k, j).imag());
+        v[k] = u[4 + k];
+        v[4 + k] = -u[k];
+      }
+      AddScores4(steering_split_, u, v, power_.data());
+    }
+    return power_;
+  }
   for (Eigen::Index j = 0; j < p; ++j) {
     const Eigen::VectorXf wr = w.col(j).real().cast<float>(), wi = w.col(j).imag().cast<float>();
     for (int part = 0; part < 2; ++part) {
@@ -64,8 +98,21 @@ const Eigen::VectorXd& AzimuthSearch::GridScores(const Eigen::MatrixXcd& w, doub
       power_.array() += column_.array().square();
     }
   }
-  scores_ = power_.cast<double>();
-  return scores_;
+  return power_;
+}
+
+void AzimuthSearch::AddColumnPowers(const Eigen::MatrixXcd& w, double wavelength_m,
+                                    Eigen::MatrixXf* power) {
+  EnsureWavelength(wavelength_m);
+  const Eigen::Index m = w.rows(), t = w.cols(), g = steering_split_.rows();
+  if (power->rows() != g || power->cols() != t) power->setZero(g, t);
+  w_split_.resize(2 * m, 2 * t);
+  w_split_.topLeftCorner(m, t) = w.real().cast<float>();
+  w_split_.bottomLeftCorner(m, t) = w.imag().cast<float>();
+  w_split_.topRightCorner(m, t) = w.imag().cast<float>();
+  w_split_.bottomRightCorner(m, t) = -w.real().cast<float>();
+  product_.noalias() = steering_split_ * w_split_;  // [Re(A^H W), Im(A^H W)]
+  power->array() += product_.leftCols(t).array().square() + product_.rightCols(t).array().square();
 }
 
 double AzimuthSearch::Score(const Eigen::MatrixXcd& w, double wavelength_m,
@@ -149,7 +196,8 @@ bool ParabolaVertex(double a, double b, double c, double* offset) {
 }  // namespace
 
 double AzimuthSearch::Refine(const Eigen::MatrixXcd& w, double wavelength_m, int g,
-                             const Eigen::VectorXd& grid_scores, double* score) const {
+                             const Eigen::Ref<const Eigen::VectorXf>& grid_scores,
+                             double* score) const {
   const int count = static_cast<int>(grid_.size());
   const double center = grid_[static_cast<size_t>(g)];
   int below = g - 1, above = g + 1;
@@ -174,9 +222,12 @@ double AzimuthSearch::Refine(const Eigen::MatrixXcd& w, double wavelength_m, int
 }
 
 double AzimuthSearch::Maximize(const Eigen::MatrixXcd& w, double wavelength_m, double* score) {
-  const Eigen::VectorXd& s = GridScores(w, wavelength_m);
+  const Eigen::VectorXf& s = GridScores(w, wavelength_m);
+  // The maximum by a vectorized reduction, then its first index (Eigen's
+  // maxCoeff(&index) is a scalar visitor).
+  const float top = s.maxCoeff();
   Eigen::Index best = 0;
-  s.maxCoeff(&best);
+  while (best + 1 < s.size() && s(best) != top) ++best;
   return Refine(w, wavelength_m, static_cast<int>(best), s, score);
 }
 

@@ -88,9 +88,15 @@ void Fft2dEstimator::DelayProfile(const CsiMatrix& x, int stream, Plan& plan,
   Eigen::Map<Eigen::MatrixXcd> in(reinterpret_cast<std::complex<double>*>(plan.in), f,
                                   num_antennas_);
   in.setZero();
+  // exp(-j slope k) by recurrence along the ascending tones (one sincos per
+  // packet instead of one per tone; the drift over <= 256 steps is ~1e-14).
+  const std::complex<double> step = std::polar(1.0, -slope);
+  std::complex<double> rot = std::polar(1.0, -slope * x.subcarriers[0]);
   for (int j = 0; j < n; ++j) {
     const int k = x.subcarriers[j];
-    const std::complex<double> rot = std::polar(1.0, -slope * k);
+    if (j > 0) {
+      for (int gap = k - x.subcarriers[j - 1]; gap > 0; --gap) rot *= step;
+    }
     in.row(((k % f) + f) % f) = (block.col(j).cast<std::complex<double>>() * rot).transpose();
   }
   fftw_execute(plan.plan);
@@ -107,27 +113,28 @@ std::optional<BearingEstimate> Fft2dEstimator::Estimate(const WindowView& w) {
   const int fft = FftSize(w.csi->front().bandwidth) * std::max(1, options_.fft2d_delay_oversample);
   if (fft <= 0) return std::nullopt;
   Plan& plan = PlanFor(fft);
-  const Eigen::MatrixXcd& a = search_.GridSteering(w.wavelength_m);
   const Eigen::Index t_count = static_cast<Eigen::Index>(plan.bins.size());
-  power_.setZero(a.cols(), t_count);
+  power_.setZero(static_cast<Eigen::Index>(search_.grid().size()), t_count);
   size_t used = 0;
   for (const CsiMatrix& x : *w.csi) {
     if (x.bandwidth != w.csi->front().bandwidth) continue;  // the frontend resets on change
     for (int s = 0; s < x.num_tx; ++s) {
       if (profiles_.size() <= used) profiles_.emplace_back();
       DelayProfile(x, s, plan, &profiles_[used]);
-      // Angle axis: one product over the whole grid, G x T.
-      power_ += (a.adjoint() * profiles_[used]).cwiseAbs2();
+      // Angle axis: one product over the whole grid, G x T (real float
+      // GEMM, the same split as PCAB's grid: ~3.5x faster than complex
+      // double, so the baseline is as efficient as PCAB is).
+      search_.AddColumnPowers(profiles_[used], w.wavelength_m, &power_);
       ++used;
     }
   }
   if (used == 0 || !(power_.maxCoeff() > 0.0)) return std::nullopt;
   // Strongest cell, then optionally the earliest strong delay bin.
-  const Eigen::RowVectorXd per_delay = power_.colwise().maxCoeff();
+  const Eigen::RowVectorXf per_delay = power_.colwise().maxCoeff();
   Eigen::Index t_best = 0;
-  const double peak = per_delay.maxCoeff(&t_best);
+  const float peak = per_delay.maxCoeff(&t_best);
   if (options_.fft2d_peak == Fft2dPeak::kEarliestStrong) {
-    const double floor = peak * std::pow(10.0, -options_.fft2d_earliest_threshold_db / 10.0);
+    const float floor = peak * static_cast<float>(std::pow(10.0, -options_.fft2d_earliest_threshold_db / 10.0));
     for (Eigen::Index t = 0; t < t_best; ++t) {
       const bool local_max = (t == 0 || per_delay(t) >= per_delay(t - 1)) &&
                              per_delay(t) >= per_delay(t + 1);
@@ -143,8 +150,7 @@ std::optional<BearingEstimate> Fft2dEstimator::Estimate(const WindowView& w) {
   Eigen::MatrixXcd wcols(num_antennas_, static_cast<Eigen::Index>(used));
   for (size_t i = 0; i < used; ++i) wcols.col(static_cast<Eigen::Index>(i)) = profiles_[i].col(t_best);
   BearingEstimate e;
-  const Eigen::VectorXd grid_scores = power_.col(t_best);
-  e.azimuth_rad = search_.Refine(wcols, w.wavelength_m, static_cast<int>(g_best), grid_scores);
+  e.azimuth_rad = search_.Refine(wcols, w.wavelength_m, static_cast<int>(g_best), power_.col(t_best));
   last_delay_s_ = plan.delay[static_cast<size_t>(t_best)];
   if (w.covariance && eigen_.Compute(*w.covariance, false)) e.quality = EigenQuality(eigen_.values());
   return e;

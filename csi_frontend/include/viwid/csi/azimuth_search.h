@@ -37,12 +37,17 @@ class AzimuthSearch {
   const Eigen::MatrixXcd& GridSteering(double wavelength_m);
 
   // s on the grid (G values).
-  const Eigen::VectorXd& GridScores(const Eigen::MatrixXcd& w, double wavelength_m);
+  const Eigen::VectorXf& GridScores(const Eigen::MatrixXcd& w, double wavelength_m);
+  // |a(theta_g)^H w_t|^2 for every grid azimuth g and column t of w, added
+  // to *power (G x T, resized and zeroed if its shape differs): one real
+  // float GEMM [Br Bi] [Wr Wi; Wi -Wr] (the 2D-FFT's angle axis).
+  void AddColumnPowers(const Eigen::MatrixXcd& w, double wavelength_m, Eigen::MatrixXf* power);
   // Best azimuth (wrapped) and optionally its score.
   double Maximize(const Eigen::MatrixXcd& w, double wavelength_m, double* score = nullptr);
   // Refinement around grid index g given the grid scores of the same W.
   double Refine(const Eigen::MatrixXcd& w, double wavelength_m, int g,
-                const Eigen::VectorXd& grid_scores, double* score = nullptr) const;
+                const Eigen::Ref<const Eigen::VectorXf>& grid_scores,
+                double* score = nullptr) const;
   // Golden-section maximization on [center - step, center + step] (clipped
   // to the range of ambiguous arrays).
   double GoldenRefine(const Eigen::MatrixXcd& w, double wavelength_m, double center,
@@ -65,9 +70,10 @@ class AzimuthSearch {
   Eigen::MatrixXcd steering_;     // M x G
   Eigen::MatrixXf steering_split_;  // G x 2M: [Re A^T, Im A^T]
   Eigen::MatrixXd positions_;     // 2 x M
-  Eigen::VectorXd scores_;        // G, scratch of GridScores
+  Eigen::MatrixXf w_split_;       // 2M x 2T scratch
+  Eigen::MatrixXf product_;       // G x 2T scratch
   Eigen::VectorXf column_;        // G scratch
-  Eigen::VectorXf power_;         // G scratch
+  Eigen::VectorXf power_;         // G, the result of GridScores
 };
 
 }  // namespace viwid::csi

@@ -6,7 +6,8 @@
 // the tones on their FFT bins (zero elsewhere, optional zero-padding), one
 // inverse FFT per antenna (FFTW, plan reused) gives the delay profile
 // D[m, t]; the angle axis is one matrix product P = A^H D (A: steering
-// vectors of the same 1-degree grid PCAB uses). |P|^2 is summed over the
+// vectors of the same 1-degree grid PCAB uses; a real float GEMM, see
+// AzimuthSearch::AddColumnPowers). |P|^2 is summed over the
 // window's packets and streams; the peak (strongest, or the earliest delay
 // within fft2d_earliest_threshold_db of it) picks a delay bin t*, and the
 // azimuth is refined like PCAB's on sum_p |a^H D_p[:, t*]|^2.
@@ -47,7 +48,7 @@ class Fft2dEstimator : public BearingEstimator {
   int num_antennas_;
   std::unique_ptr<Plan> plan_;
   std::vector<Eigen::MatrixXcd> profiles_;  // per packet-stream, reused
-  Eigen::MatrixXd power_;                   // G x T
+  Eigen::MatrixXf power_;                   // G x T, summed |A^H D|^2
   HermitianEigen eigen_;
   double last_delay_s_ = 0.0;
 };
