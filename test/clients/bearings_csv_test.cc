@@ -1,9 +1,9 @@
 // Bearings CSV import: header, malformed lines named by line number, unsorted rows.
 #include "viwid/tool/bearings_csv.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "viwid/tool/errors.h"
 
@@ -36,7 +36,8 @@ TEST(BearingsCsv, ParsesRowsAndWrapsAngles) {
 }
 
 TEST(BearingsCsv, WrapsMinusPiToPi) {
-  const auto rows = ParseBearingsCsv("t,ap_id,bearing_rad,rssi_dbm\n1,a,-3.141592653589793,-40\n", "x");
+  const auto rows =
+      ParseBearingsCsv("t,ap_id,bearing_rad,rssi_dbm\n1,a,-3.141592653589793,-40\n", "x");
   EXPECT_GT(rows[0].azimuth_rad, 0);
 }
 

@@ -27,7 +27,8 @@ TEST(Cli, WrongUsageExitsWithTwoAndErrorsWithOne) {
   EXPECT_EQ(Viwid({"eval", "--no-such-option"}), 2);
   EXPECT_EQ(Viwid({"eval", "--groundtruth", "x.tum"}), 2);
   EXPECT_EQ(Viwid({"replay", "r", "--fast", "--speed", "2"}), 2);
-  EXPECT_EQ(Viwid({"eval", "--groundtruth", "/nonexistent.tum", "--estimate", "/nonexistent.tum"}), 1);
+  EXPECT_EQ(Viwid({"eval", "--groundtruth", "/nonexistent.tum", "--estimate", "/nonexistent.tum"}),
+            1);
   EXPECT_EQ(Viwid({"replay", "/nonexistent.viwidrec"}), 1);
   // No daemon at this endpoint: an error after the timeout, not a hang.
   EXPECT_EQ(Viwid({"status", "--endpoint", "ipc://" + ::testing::TempDir() + "/none.sock",
@@ -42,7 +43,8 @@ TEST(Cli, EvalFromFilesWithTheOdometryBaselineAndApsInJson) {
   // Estimate: y errors 0, 0.1, 0.2, 0.3 (median 0.15); odometry: 0, 1, 2, 3 (median 1.5).
   WriteFileText(d + "/est.tum",
                 "0 0 0 0 0 0 0 1\n1 1 0.1 0 0 0 0 1\n2 2 0.2 0 0 0 0 1\n3 3 0.3 0 0 0 0 1\n");
-  WriteFileText(d + "/odo.tum", "0 0 0 0 0 0 0 1\n1 1 1 0 0 0 0 1\n2 2 2 0 0 0 0 1\n3 3 3 0 0 0 0 1\n");
+  WriteFileText(d + "/odo.tum",
+                "0 0 0 0 0 0 0 1\n1 1 1 0 0 0 0 1\n2 2 2 0 0 0 0 1\n3 3 3 0 0 0 0 1\n");
   WriteFileText(d + "/apt.csv", "ap_id,x,y,z\na,1,1,2.5\n");
   WriteFileText(d + "/ape.csv", "ap_id,x,y,z\na,1,1.5,2.5\n");
   ::testing::internal::CaptureStdout();

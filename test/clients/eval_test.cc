@@ -1,9 +1,9 @@
 // `viwid eval` against values computed by hand on tiny trajectories.
 #include "viwid/tool/eval.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "viwid/tool/errors.h"
 #include "viwid/tool/eval_report.h"
@@ -17,7 +17,8 @@ StampedPose At(int64_t t_s, Eigen::Vector3d p, double yaw_deg = 0) {
   StampedPose s;
   s.t_ns = t_s * kSec;
   s.pose.translation() = p;
-  s.pose.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.pose.linear() =
+      Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return s;
 }
 
@@ -96,7 +97,8 @@ TEST(Eval, Se3AlignmentRecoversAKnownRotationAndTranslation) {
 
 TEST(Eval, Se2AlignmentRecoversYawAndXyTranslation) {
   Trajectory gt;
-  for (int i = 0; i < 20; ++i) gt.push_back(At(i, {std::cos(0.4 * i) * 4, 2.0 * std::sin(0.3 * i), 0}));
+  for (int i = 0; i < 20; ++i)
+    gt.push_back(At(i, {std::cos(0.4 * i) * 4, 2.0 * std::sin(0.3 * i), 0}));
   Eigen::Isometry3d known = Eigen::Isometry3d::Identity();
   known.linear() = Eigen::AngleAxisd(-1.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   known.translation() = Eigen::Vector3d(1.5, 0.25, 0);

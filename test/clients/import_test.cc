@@ -1,16 +1,15 @@
 // `viwid import`: each format into one recording, malformed lines named by
 // line number, unsorted input sorted and reported, bad CSI packets skipped.
-#include "viwid/tool/importer.h"
+#include <gtest/gtest.h>
 
 #include <complex>
-
-#include <gtest/gtest.h>
 
 #include "npy_test_util.h"
 #include "tool_runner.h"
 #include "viwid/io/recording.h"
 #include "viwid/io/validate.h"
 #include "viwid/tool/errors.h"
+#include "viwid/tool/importer.h"
 #include "viwid/tool/text.h"
 
 namespace viwid::tool {
@@ -85,7 +84,7 @@ TEST_F(ImportTest, AllThreeFormatsMergeIntoOneTimeOrderedRecording) {
   size_t odo = 0, brg = 0, csi = 0;
   for (const v1::Envelope& e : env) {
     EXPECT_TRUE(io::ValidateEnvelope(e).ok());
-    const int64_t t = e.has_odometry() ? e.odometry().timestamp_ns()
+    const int64_t t = e.has_odometry()  ? e.odometry().timestamp_ns()
                       : e.has_bearing() ? e.bearing().timestamp_ns()
                                         : e.csi().timestamp_ns();
     EXPECT_GE(t, last);
@@ -110,7 +109,7 @@ TEST_F(ImportTest, AllThreeFormatsMergeIntoOneTimeOrderedRecording) {
   EXPECT_EQ(brg, 2u);
   EXPECT_EQ(csi, 2u);
   EXPECT_EQ(env.front().bearing().ap_mac(), "");  // the first is odometry at 100.0
-  EXPECT_EQ(env[1].bearing().ap_mac(), "ap-2");    // 100.05
+  EXPECT_EQ(env[1].bearing().ap_mac(), "ap-2");   // 100.05
 }
 
 TEST_F(ImportTest, ReportsUnsortedInputAndSkippedPackets) {
@@ -147,7 +146,8 @@ TEST_F(ImportTest, MalformedLinesStopTheImportNamingTheLine) {
     Import(o);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), Path("bad.tum") + ":2: expected 8 fields 't x y z qx qy qz qw', got 7");
+    EXPECT_EQ(std::string(e.what()),
+              Path("bad.tum") + ":2: expected 8 fields 't x y z qx qy qz qw', got 7");
   }
   o.odometry_tum = Path("good.tum");
   o.bearings_csv = Path("bad.csv");
@@ -155,7 +155,8 @@ TEST_F(ImportTest, MalformedLinesStopTheImportNamingTheLine) {
     Import(o);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(Path("bad.csv") + ":3: bearing_rad 'x'", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(Path("bad.csv") + ":3: bearing_rad 'x'", 0), 0u)
+        << e.what();
   }
   // From the command line: exit status 1 (and the message on stderr).
   EXPECT_EQ(Viwid({"import", "--odometry", Path("bad.tum"), "--output", Path("r.viwidrec")}), 1);

@@ -1,10 +1,10 @@
 // The strict .npy parser and the .npz reader.
 #include "viwid/tool/npy.h"
 
+#include <gtest/gtest.h>
+
 #include <complex>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "npy_test_util.h"
 #include "viwid/tool/errors.h"
@@ -57,8 +57,7 @@ TEST(Npy, RefusesWhatItCannotTrust) {
   EXPECT_NE(ErrorOf(MakeNpy("|O", {3}, data)).find("unsupported dtype"), std::string::npos);
   EXPECT_NE(ErrorOf(MakeNpy(">f8", {3}, data)).find("little-endian"), std::string::npos);
   EXPECT_NE(ErrorOf(MakeNpy("<f8", {3}, data, true)).find("Fortran"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("<f8", {3}, data).substr(0, 12)).find("truncated"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf(MakeNpy("<f8", {3}, data).substr(0, 12)).find("truncated"), std::string::npos);
   std::string bad_header = MakeNpy("<f8", {3}, data);
   bad_header.replace(bad_header.find("'shape'"), 7, "'shope'");
   EXPECT_NE(ErrorOf(bad_header).find("unknown header key"), std::string::npos);

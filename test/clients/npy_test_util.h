@@ -1,13 +1,13 @@
 // Builds .npy bytes and .npz archives in tests (what numpy.save / savez write).
 #pragma once
 
+#include <zip.h>
+
 #include <cstring>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <zip.h>
 
 namespace viwid::tool::testing {
 
@@ -18,8 +18,9 @@ inline std::string MakeNpy(const std::string& descr, const std::vector<size_t>& 
   for (size_t d : shape) sh += std::to_string(d) + ", ";
   if (shape.size() > 1) sh.resize(sh.size() - 2);
   sh += ")";
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': " +
-                       (fortran ? "True" : "False") + ", 'shape': " + sh + ", }";
+  std::string header = "{'descr': '" + descr +
+                       "', 'fortran_order': " + (fortran ? "True" : "False") + ", 'shape': " + sh +
+                       ", }";
   // numpy pads with spaces to a multiple of 64 bytes including the 10-byte preamble.
   while ((10 + header.size() + 1) % 64 != 0) header += ' ';
   header += '\n';

@@ -3,12 +3,12 @@
 // recording without loss. The daemon runs as a process on ipc endpoints in a
 // temporary directory (the daemon tests' harness), fed by the tool's own
 // replay command, observed through the C++ client library's Subscriber.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <map>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 #include "tool_runner.h"
@@ -34,8 +34,8 @@ TEST(RunVsDaemon, SameTrajectoryFromTheSameRecording) {
   daemon::testing::DaemonProcess d;
   const std::string dir = d.dir();
   const std::string rec = dir + "/office.viwidrec";
-  ASSERT_EQ(Viwid({"simulate", "--output", rec, "--duration", "150", "--seed", "7",
-                 "--odometry", "wheel"}),
+  ASSERT_EQ(Viwid({"simulate", "--output", rec, "--duration", "150", "--seed", "7", "--odometry",
+                   "wheel"}),
             0);
   const std::string config_path = dir + "/viwidd.textproto";
   WriteFileText(config_path, kConfig);
@@ -63,8 +63,8 @@ TEST(RunVsDaemon, SameTrajectoryFromTheSameRecording) {
         const auto& p = std::get<v1::PoseEstimate>(m->value);
         daemon_poses[p.timestamp_ns()] = FromProto(p.pose());
         idle_since = std::chrono::steady_clock::now();
-      } else if (replay_done && std::chrono::steady_clock::now() - idle_since >
-                                    std::chrono::seconds(2)) {
+      } else if (replay_done &&
+                 std::chrono::steady_clock::now() - idle_since > std::chrono::seconds(2)) {
         return;
       }
     }
@@ -85,8 +85,8 @@ TEST(RunVsDaemon, SameTrajectoryFromTheSameRecording) {
     auto it = daemon_poses.find(p.t_ns);
     ASSERT_NE(it, daemon_poses.end()) << "daemon published no pose at " << p.t_ns;
     max_diff = std::max(max_diff, (it->second.translation() - p.pose.translation()).norm());
-    max_rot = std::max(max_rot, Eigen::AngleAxisd(it->second.linear().transpose() *
-                                                  p.pose.linear()).angle());
+    max_rot = std::max(
+        max_rot, Eigen::AngleAxisd(it->second.linear().transpose() * p.pose.linear()).angle());
   }
   // The wire carries doubles; only float-free, order-preserving steps in between.
   EXPECT_LT(max_diff, 1e-6);

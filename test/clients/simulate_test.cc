@@ -1,10 +1,10 @@
 // `viwid simulate`: deterministic for a seed, and the bearing errors in the
 // files it writes have the requested statistics (median and 90th percentile
 // within 10%).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "tool_runner.h"
 #include "viwid/io/recording.h"
@@ -67,9 +67,11 @@ std::vector<double> BearingErrorsDeg(const std::string& stem) {
 TEST(Simulate, DeterministicForASeed) {
   const std::string a = TempDir("a"), b = TempDir("b"), c = TempDir("c");
   for (const std::string& d : {a, b}) {
-    ASSERT_EQ(Viwid({"simulate", "--output", d + "/r.viwidrec", "--duration", "90", "--seed", "3"}), 0);
+    ASSERT_EQ(Viwid({"simulate", "--output", d + "/r.viwidrec", "--duration", "90", "--seed", "3"}),
+              0);
   }
-  ASSERT_EQ(Viwid({"simulate", "--output", c + "/r.viwidrec", "--duration", "90", "--seed", "4"}), 0);
+  ASSERT_EQ(Viwid({"simulate", "--output", c + "/r.viwidrec", "--duration", "90", "--seed", "4"}),
+            0);
   const auto ra = SerializedRecords(a + "/r.viwidrec");
   ASSERT_GT(ra.size(), 1000u);
   EXPECT_EQ(ra, SerializedRecords(b + "/r.viwidrec"));
@@ -134,7 +136,7 @@ TEST(Simulate, RawCsiModeWritesValidPacketsInTimeOrder) {
       ++odometry;
     }
   }
-  EXPECT_EQ(odometry, 401u);  // 20 s at 20 Hz, both ends
+  EXPECT_EQ(odometry, 401u);           // 20 s at 20 Hz, both ends
   EXPECT_GT(csi, 4u * 20u * 20u / 2);  // 4 APs x 20 Hz x 20 s, less those under sensitivity
 }
 

@@ -2,10 +2,10 @@
 // unsorted and repeated timestamps.
 #include "viwid/tool/tum.h"
 
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "viwid/tool/errors.h"
 
@@ -108,9 +108,7 @@ TEST(Tum, UnsortedTimestampsAreSortedAndReported) {
   EXPECT_EQ(rep.poses, 4u);
 }
 
-TEST(Tum, MissingFileIsAnError) {
-  EXPECT_THROW(ReadTum("/nonexistent/dir/x.tum"), InputError);
-}
+TEST(Tum, MissingFileIsAnError) { EXPECT_THROW(ReadTum("/nonexistent/dir/x.tum"), InputError); }
 
 }  // namespace
 }  // namespace viwid::tool

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <random>
-
 #include <zmq.hpp>
 
 #include "socket_util.h"

@@ -12,9 +12,7 @@ Endpoints FromResolved(const io::ResolvedEndpoints& r) { return {r.input, r.publ
 
 }  // namespace
 
-Endpoints DefaultEndpoints() {
-  return FromResolved(io::ResolveEndpoints(v1::EndpointConfig()));
-}
+Endpoints DefaultEndpoints() { return FromResolved(io::ResolveEndpoints(v1::EndpointConfig())); }
 
 Endpoints EndpointsInRuntimeDir(const std::string& dir) {
   v1::EndpointConfig c;

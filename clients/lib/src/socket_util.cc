@@ -9,8 +9,7 @@ void CheckKey(const std::string& key, const char* what) {
   // Z85 encodes the 32-byte key as 40 printable characters.
   if (key.size() != 40) {
     throw std::runtime_error(std::string("CurveZMQ ") + what +
-                             " must be 40 characters of Z85, got " +
-                             std::to_string(key.size()));
+                             " must be 40 characters of Z85, got " + std::to_string(key.size()));
   }
 }
 

@@ -1,7 +1,6 @@
 #include "viwid/client/subscriber.h"
 
 #include <array>
-
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
@@ -51,8 +50,8 @@ class Subscriber::Impl {
       zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
       if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return std::nullopt;
       std::vector<zmq::message_t> frames;
-      const auto n = zmq::recv_multipart(socket_, std::back_inserter(frames),
-                                         zmq::recv_flags::dontwait);
+      const auto n =
+          zmq::recv_multipart(socket_, std::back_inserter(frames), zmq::recv_flags::dontwait);
       if (!n) continue;
       if (frames.size() != 2) {
         ++malformed_;
@@ -85,9 +84,7 @@ Subscriber::Subscriber(const std::string& endpoint, const std::vector<std::strin
     : impl_(std::make_unique<Impl>(endpoint, topics, options)) {}
 Subscriber::~Subscriber() = default;
 
-std::optional<Published> Subscriber::Receive(int timeout_ms) {
-  return impl_->Receive(timeout_ms);
-}
+std::optional<Published> Subscriber::Receive(int timeout_ms) { return impl_->Receive(timeout_ms); }
 uint64_t Subscriber::received() const { return impl_->received(); }
 uint64_t Subscriber::malformed() const { return impl_->malformed(); }
 

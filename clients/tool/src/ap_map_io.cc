@@ -30,16 +30,17 @@ std::vector<ApPosition> ParseApCsv(const std::string& text, const std::string& n
       continue;
     }
     if (f.size() < 4) {
-      throw InputError(name, lineno, "expected 4 fields 'ap_id,x,y,z', got " +
-                                         std::to_string(f.size()));
+      throw InputError(name, lineno,
+                       "expected 4 fields 'ap_id,x,y,z', got " + std::to_string(f.size()));
     }
     ApPosition a;
     a.id = f[0];
     if (a.id.empty()) throw InputError(name, lineno, "empty ap_id");
     for (int k = 0; k < 3; ++k) {
       if (!ParseFiniteDouble(f[static_cast<size_t>(k) + 1], &a.position[k])) {
-        throw InputError(name, lineno, "coordinate '" + f[static_cast<size_t>(k) + 1] +
-                                           "' is not a finite number");
+        throw InputError(
+            name, lineno,
+            "coordinate '" + f[static_cast<size_t>(k) + 1] + "' is not a finite number");
       }
     }
     if (!ids.insert(a.id).second) throw InputError(name, lineno, "ap_id '" + a.id + "' repeated");

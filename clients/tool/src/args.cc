@@ -7,7 +7,9 @@
 namespace viwid::tool {
 
 ArgParser::ArgParser(std::string command, std::string usage, std::string description)
-    : command_(std::move(command)), usage_(std::move(usage)), description_(std::move(description)) {}
+    : command_(std::move(command)),
+      usage_(std::move(usage)),
+      description_(std::move(description)) {}
 
 void ArgParser::AddFlag(const std::string& name, const std::string& help) {
   specs_.push_back({name, "", help, "", Spec::kFlag});

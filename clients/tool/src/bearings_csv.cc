@@ -47,16 +47,16 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
       continue;
     }
     if (f.size() < 4) {
-      throw InputError(name, lineno, "expected 4 fields 't,ap_id,bearing_rad,rssi_dbm', got " +
-                                         std::to_string(f.size()));
+      throw InputError(
+          name, lineno,
+          "expected 4 fields 't,ap_id,bearing_rad,rssi_dbm', got " + std::to_string(f.size()));
     }
     CsvBearing b;
     if (!ParseSecondsToNs(f[0], &b.t_ns) || b.t_ns <= 0) {
       throw InputError(name, lineno, "time '" + f[0] + "' is not a positive number of seconds");
     }
     if (!io::IsValidIdentifier(f[1], limits.max_identifier_chars)) {
-      throw InputError(name, lineno,
-                       "ap_id '" + f[1] + "' is not 1..64 printable characters");
+      throw InputError(name, lineno, "ap_id '" + f[1] + "' is not 1..64 printable characters");
     }
     b.ap_id = f[1];
     if (!ParseFiniteDouble(f[2], &b.azimuth_rad)) {

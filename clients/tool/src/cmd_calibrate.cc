@@ -1,4 +1,5 @@
-// viwid calibrate R --output CAL [--config C] (--groundtruth GT.tum --aps-truth T.csv | --bearing-rad A)
+// viwid calibrate R --output CAL [--config C] (--groundtruth GT.tum --aps-truth T.csv |
+// --bearing-rad A)
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -8,12 +9,12 @@
 #include "viwid/csi/calibration_estimate.h"
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/daemon/translate.h"
-#include "viwid/io/config.h"
 #include "viwid/io/recording.h"
 #include "viwid/io/validate.h"
 #include "viwid/tool/ap_map_io.h"
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
+#include "viwid/tool/daemon_options.h"
 #include "viwid/tool/eval.h"
 #include "viwid/tool/tum.h"
 
@@ -59,11 +60,8 @@ int CmdCalibrate(int argc, char** argv) {
   if (!fixed && !(p.Has("groundtruth") && p.Has("aps-truth"))) {
     throw UsageError("--groundtruth and --aps-truth go together");
   }
-  v1::DaemonConfig config = io::DefaultDaemonConfig();
+  const v1::DaemonConfig config = DaemonConfigOption(p);
   std::string error;
-  if (p.Has("config") && !io::LoadDaemonConfig(p.Get("config"), &config, &error)) {
-    throw std::runtime_error(error);
-  }
   daemon::PipelineOptions options;
   if (!daemon::MakePipelineOptions(config, &options, &error)) {
     throw std::runtime_error("configuration: " + error);
@@ -118,10 +116,11 @@ int CmdCalibrate(int argc, char** argv) {
   if (!csi::SaveCalibration(*est.calibration, p.Get("output"), &error)) {
     throw std::runtime_error(error);
   }
-  std::printf("wrote %s from %d packets in %d groups (%d rejected, %zu without a known bearing); "
-              "phase spread %.1f deg\n",
-              p.Get("output").c_str(), est.packets_used, est.groups, est.packets_rejected, skipped,
-              est.phase_spread_rad * 180.0 / M_PI);
+  std::printf(
+      "wrote %s from %d packets in %d groups (%d rejected, %zu without a known bearing); "
+      "phase spread %.1f deg\n",
+      p.Get("output").c_str(), est.packets_used, est.groups, est.packets_rejected, skipped,
+      est.phase_spread_rad * 180.0 / M_PI);
   return 0;
 }
 

@@ -62,8 +62,8 @@ int CmdMap(int argc, char** argv) {
       const double sxy = a.covariance_size() == 9
                              ? std::sqrt(std::max(0.0, a.covariance(0) + a.covariance(4)))
                              : 0.0;
-      std::printf("%-20s %9.3f %9.3f %9.3f %9.3f %8llu  %s\n", a.ap_mac().c_str(),
-                  a.position().x(), a.position().y(), a.position().z(), sxy,
+      std::printf("%-20s %9.3f %9.3f %9.3f %9.3f %8llu  %s\n", a.ap_mac().c_str(), a.position().x(),
+                  a.position().y(), a.position().z(), sxy,
                   static_cast<unsigned long long>(a.observation_count()),
                   v1::ApState_Name(a.state()).c_str());
     }

@@ -116,9 +116,11 @@ int CmdRecord(int argc, char** argv) {
   if (!writer.Close(&error)) throw std::runtime_error(error);
   if (p.Has("tum")) WriteTum(p.Get("tum"), poses);
   if (p.Has("map-output")) {
-    if (last_map) WriteApMap(p.Get("map-output"), *last_map);
-    else std::cerr << "viwid record: warning: no AP map was published; " << p.Get("map-output")
-                   << " not written\n";
+    if (last_map)
+      WriteApMap(p.Get("map-output"), *last_map);
+    else
+      std::cerr << "viwid record: warning: no AP map was published; " << p.Get("map-output")
+                << " not written\n";
   }
   std::printf("recorded %llu poses and %llu other messages to %s\n",
               static_cast<unsigned long long>(n_pose), static_cast<unsigned long long>(n_other),

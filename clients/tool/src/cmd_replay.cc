@@ -25,9 +25,7 @@ uint64_t FileSize(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 ? static_cast<uint64_t>(st.st_size) : 0;
 }
 
-bool IsInput(const v1::Envelope& e) {
-  return e.has_csi() || e.has_bearing() || e.has_odometry();
-}
+bool IsInput(const v1::Envelope& e) { return e.has_csi() || e.has_bearing() || e.has_odometry(); }
 
 }  // namespace
 
@@ -99,7 +97,10 @@ int CmdReplay(int argc, char** argv) {
                                    static_cast<int64_t>(static_cast<double>(t - t0) / speed));
       std::this_thread::sleep_until(due);
     }
-    if (!pub.Send(e)) throw std::runtime_error("cannot send to the daemon");
+    // A daemon that is gone leaves the socket's queue full; don't hang.
+    if (!pub.Send(e, 10000)) {
+      throw std::runtime_error("the daemon has taken no message for 10 s (is it running?)");
+    }
     ++sent;
     bar.Update(reader.offset(), sent);
   }
@@ -112,12 +113,13 @@ int CmdReplay(int argc, char** argv) {
   bar.Finish();
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::printf("replayed %llu messages in %.2f s (%.0f msg/s)", static_cast<unsigned long long>(sent),
-              elapsed, elapsed > 0 ? sent / elapsed : 0.0);
-  if (skipped_output) std::printf(", skipped %llu output messages",
-                                  static_cast<unsigned long long>(skipped_output));
-  if (skipped_invalid) std::printf(", skipped %llu invalid messages",
-                                   static_cast<unsigned long long>(skipped_invalid));
+  std::printf("replayed %llu messages in %.2f s (%.0f msg/s)",
+              static_cast<unsigned long long>(sent), elapsed, elapsed > 0 ? sent / elapsed : 0.0);
+  if (skipped_output)
+    std::printf(", skipped %llu output messages", static_cast<unsigned long long>(skipped_output));
+  if (skipped_invalid)
+    std::printf(", skipped %llu invalid messages",
+                static_cast<unsigned long long>(skipped_invalid));
   std::printf("\n");
   if (fast) {
     std::printf("daemon: received %llu, rejected %llu, dropped %llu (%llu status requests)\n",

@@ -4,25 +4,24 @@
 #include <cstdio>
 #include <iostream>
 
-#include "viwid/io/config.h"
 #include "viwid/tool/ap_map_io.h"
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
+#include "viwid/tool/daemon_options.h"
 #include "viwid/tool/offline_run.h"
 #include "viwid/tool/progress.h"
 
 namespace viwid::tool {
 namespace {
 
-void OnProgress(uint64_t done, void* bar) {
-  static_cast<ProgressBar*>(bar)->Update(done, done);
-}
+void OnProgress(uint64_t done, void* bar) { static_cast<ProgressBar*>(bar)->Update(done, done); }
 
 }  // namespace
 
 int CmdRun(int argc, char** argv) {
-  ArgParser p("run", "R [--config C] --output EST.tum [--smoothed-output S.tum] "
-                     "[--map-output APS.csv]",
+  ArgParser p("run",
+              "R [--config C] --output EST.tum [--smoothed-output S.tum] "
+              "[--map-output APS.csv]",
               "Runs recording R through the daemon's pipeline in this process (no sockets,\n"
               "full speed), with the daemon's configuration file. --output gets the ONLINE\n"
               "estimate: one pose per odometry message, exactly as viwidd would have\n"
@@ -39,12 +38,7 @@ int CmdRun(int argc, char** argv) {
     return 0;
   }
   if (!p.Has("output")) throw UsageError("--output is required");
-  v1::DaemonConfig config = io::DefaultDaemonConfig();
-  std::string error;
-  if (p.Has("config") && !io::LoadDaemonConfig(p.Get("config"), &config, &error)) {
-    throw std::runtime_error(error);
-  }
-  if (!io::CheckDaemonConfig(config, &error)) throw std::runtime_error("configuration: " + error);
+  const v1::DaemonConfig config = DaemonConfigOption(p);
 
   struct stat st {};
   const std::string rec = p.Get("R");
@@ -57,11 +51,12 @@ int CmdRun(int argc, char** argv) {
   if (p.Has("map-output")) WriteApMap(p.Get("map-output"), r.map);
   uint64_t rejected = 0;
   for (const auto& [k, v] : r.rejected) rejected += v;
-  std::printf("%llu inputs in %.2f s: %zu poses, %zu keyframes, %llu solves, %d APs, "
-              "%llu rejected\n",
-              static_cast<unsigned long long>(r.inputs), r.wall_s, r.online.size(),
-              r.smoothed.size(), static_cast<unsigned long long>(r.solves), r.map.aps_size(),
-              static_cast<unsigned long long>(rejected));
+  std::printf(
+      "%llu inputs in %.2f s: %zu poses, %zu keyframes, %llu solves, %d APs, "
+      "%llu rejected\n",
+      static_cast<unsigned long long>(r.inputs), r.wall_s, r.online.size(), r.smoothed.size(),
+      static_cast<unsigned long long>(r.solves), r.map.aps_size(),
+      static_cast<unsigned long long>(rejected));
   for (const auto& [k, v] : r.rejected) {
     std::printf("  rejected %s: %llu\n", k.c_str(), static_cast<unsigned long long>(v));
   }

@@ -97,10 +97,14 @@ int CmdSimulate(int argc, char** argv) {
   if (!p.Has("output")) throw UsageError("--output is required");
   const std::string kind_name = p.Get("odometry");
   sim::OdometryKind kind;
-  if (kind_name == "vio") kind = sim::OdometryKind::kVioLike;
-  else if (kind_name == "wheel") kind = sim::OdometryKind::kWheelLike;
-  else if (kind_name == "perfect") kind = sim::OdometryKind::kPerfect;
-  else throw UsageError("--odometry must be vio, wheel or perfect");
+  if (kind_name == "vio")
+    kind = sim::OdometryKind::kVioLike;
+  else if (kind_name == "wheel")
+    kind = sim::OdometryKind::kWheelLike;
+  else if (kind_name == "perfect")
+    kind = sim::OdometryKind::kPerfect;
+  else
+    throw UsageError("--odometry must be vio, wheel or perfect");
   const int64_t seed = p.GetInt("seed");
   if (seed < 0) throw UsageError("--seed must be non-negative");
   sim::ScenarioConfig cfg = BaseScenario(p.Get("scenario"), kind, static_cast<uint64_t>(seed));
@@ -108,8 +112,10 @@ int CmdSimulate(int argc, char** argv) {
   if (p.Has("odometry-rate")) cfg.odometry.rate_hz = p.GetDouble("odometry-rate");
   ScaleOdometryDrift(&cfg.odometry, p.GetDouble("drift"));
   const std::string array = p.Get("array");
-  if (array == "linear") cfg.SetArray(sim::ArrayKind::kLinear);
-  else if (array != "square") throw UsageError("--array must be square or linear");
+  if (array == "linear")
+    cfg.SetArray(sim::ArrayKind::kLinear);
+  else if (array != "square")
+    throw UsageError("--array must be square or linear");
   if (p.Has("floor")) {
     if (!ParsePair(p.Get("floor"), 'x', &cfg.floor.width_m, &cfg.floor.depth_m)) {
       throw UsageError("--floor must look like 20x25");
@@ -143,7 +149,8 @@ int CmdSimulate(int argc, char** argv) {
       throw UsageError("--csi-rate must be in (0, 1000]");
     }
     const int64_t mhz = p.GetInt("csi-bandwidth");
-    if (mhz != 20 && mhz != 40 && mhz != 80) throw UsageError("--csi-bandwidth must be 20, 40 or 80");
+    if (mhz != 20 && mhz != 40 && mhz != 80)
+      throw UsageError("--csi-bandwidth must be 20, 40 or 80");
     csi_options.bandwidth = mhz == 20   ? csi::Bandwidth::k20MHz
                             : mhz == 40 ? csi::Bandwidth::k40MHz
                                         : csi::Bandwidth::k80MHz;
@@ -169,8 +176,8 @@ int CmdSimulate(int argc, char** argv) {
     md["csi_rate_hz"] = std::to_string(csi_options.packet_rate_hz);
     md["csi_channel"] = std::to_string(csi_options.channel);
   }
-  const RecordingCounts counts = WriteSimulatedRecording(run, csi ? &csi_options : nullptr, output,
-                                                         header);
+  const RecordingCounts counts =
+      WriteSimulatedRecording(run, csi ? &csi_options : nullptr, output, header);
 
   const std::string gt = p.Has("groundtruth") ? p.Get("groundtruth") : stem + ".groundtruth.tum";
   const std::string odo =
@@ -186,19 +193,22 @@ int CmdSimulate(int argc, char** argv) {
       sim::ComputeBearingStats(run.bearings, static_cast<int>(run.aps.size()));
   const sim::TrajectoryErrorStats os = sim::ComputeOdometryStats(run);
   if (csi) {
-    std::printf("wrote %s: %llu odometry, %llu CSI packets (%.1f MB) over %.0f s, %.0f m path, "
-                "%zu APs\n",
-                output.c_str(), static_cast<unsigned long long>(counts.odometry),
-                static_cast<unsigned long long>(counts.csi), counts.bytes / 1e6, cfg.duration_s,
-                os.path_length_m, run.aps.size());
+    std::printf(
+        "wrote %s: %llu odometry, %llu CSI packets (%.1f MB) over %.0f s, %.0f m path, "
+        "%zu APs\n",
+        output.c_str(), static_cast<unsigned long long>(counts.odometry),
+        static_cast<unsigned long long>(counts.csi), counts.bytes / 1e6, cfg.duration_s,
+        os.path_length_m, run.aps.size());
   } else {
     std::printf("wrote %s: %llu odometry, %llu bearings over %.0f s, %.0f m path, %zu APs\n",
                 output.c_str(), static_cast<unsigned long long>(counts.odometry),
-                static_cast<unsigned long long>(counts.bearings), cfg.duration_s,
-                os.path_length_m, run.aps.size());
+                static_cast<unsigned long long>(counts.bearings), cfg.duration_s, os.path_length_m,
+                run.aps.size());
   }
-  std::printf("%sbearing |error|: median %.1f deg, p90 %.1f deg; odometry XY error: median %.2f m, "
-              "p90 %.2f m\n", csi ? "injected " : "", bs.median_deg, bs.p90_deg, os.median_m, os.p90_m);
+  std::printf(
+      "%sbearing |error|: median %.1f deg, p90 %.1f deg; odometry XY error: median %.2f m, "
+      "p90 %.2f m\n",
+      csi ? "injected " : "", bs.median_deg, bs.p90_deg, os.median_m, os.p90_m);
   std::printf("ground truth %s, odometry %s, APs %s\n", gt.c_str(), odo.c_str(), aps.c_str());
   return 0;
 }

@@ -27,7 +27,8 @@ namespace {
 
 void PrintOverview(std::ostream& out) {
   out << "usage: viwid <command> [options]   (viwid <command> --help for its options)\n\n"
-         "viwid " << io::Version() << " — WiFi-bearing + odometry SLAM tools\n\ncommands:\n";
+         "viwid "
+      << io::Version() << " — WiFi-bearing + odometry SLAM tools\n\ncommands:\n";
   for (const CommandInfo& c : Commands()) {
     out << "  " << c.name << std::string(12 - std::strlen(c.name), ' ') << c.summary << "\n";
   }
@@ -54,8 +55,7 @@ int RunCommand(int argc, char** argv) {
     try {
       return c.run(argc, argv);
     } catch (const UsageError& e) {
-      std::cerr << "viwid " << name << ": " << e.what() << "\n(see viwid " << name
-                << " --help)\n";
+      std::cerr << "viwid " << name << ": " << e.what() << "\n(see viwid " << name << " --help)\n";
       return 2;
     } catch (const std::exception& e) {
       std::cerr << "viwid " << name << ": error: " << e.what() << "\n";

@@ -18,8 +18,10 @@ void ToProto(const Eigen::Isometry3d& t, v1::Pose* pose) {
 Eigen::Isometry3d FromProto(const v1::Pose& pose) {
   Eigen::Quaterniond q(pose.orientation().w(), pose.orientation().x(), pose.orientation().y(),
                        pose.orientation().z());
-  if (q.norm() > 0) q.normalize();
-  else q = Eigen::Quaterniond::Identity();
+  if (q.norm() > 0)
+    q.normalize();
+  else
+    q = Eigen::Quaterniond::Identity();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = q.toRotationMatrix();
   t.translation() = Eigen::Vector3d(pose.position().x(), pose.position().y(), pose.position().z());
@@ -51,19 +53,27 @@ v1::CsiPacket CsiToProto(const csi::CsiPacket& p) {
   m.set_transmitter_mac(p.transmitter);
   m.set_channel(static_cast<uint32_t>(p.channel));
   switch (p.bandwidth) {
-    case csi::Bandwidth::k20MHz: m.set_bandwidth(v1::BANDWIDTH_20MHZ); break;
-    case csi::Bandwidth::k40MHz: m.set_bandwidth(v1::BANDWIDTH_40MHZ); break;
-    case csi::Bandwidth::k80MHz: m.set_bandwidth(v1::BANDWIDTH_80MHZ); break;
-    default: m.set_bandwidth(v1::BANDWIDTH_UNSPECIFIED);
+    case csi::Bandwidth::k20MHz:
+      m.set_bandwidth(v1::BANDWIDTH_20MHZ);
+      break;
+    case csi::Bandwidth::k40MHz:
+      m.set_bandwidth(v1::BANDWIDTH_40MHZ);
+      break;
+    case csi::Bandwidth::k80MHz:
+      m.set_bandwidth(v1::BANDWIDTH_80MHZ);
+      break;
+    default:
+      m.set_bandwidth(v1::BANDWIDTH_UNSPECIFIED);
   }
   m.set_center_frequency_hz(p.center_frequency_hz);
   m.set_num_rx(static_cast<uint32_t>(p.num_rx));
   m.set_num_tx(static_cast<uint32_t>(p.num_tx));
   const bool known = p.bandwidth != csi::Bandwidth::kUnknown;
   if (known && p.subcarriers == csi::DataSubcarriers(p.bandwidth)) {
-    m.set_subcarrier_table(p.bandwidth == csi::Bandwidth::k20MHz   ? v1::SUBCARRIER_TABLE_VHT20_DATA
-                           : p.bandwidth == csi::Bandwidth::k40MHz ? v1::SUBCARRIER_TABLE_VHT40_DATA
-                                                                   : v1::SUBCARRIER_TABLE_VHT80_DATA);
+    m.set_subcarrier_table(p.bandwidth == csi::Bandwidth::k20MHz ? v1::SUBCARRIER_TABLE_VHT20_DATA
+                           : p.bandwidth == csi::Bandwidth::k40MHz
+                               ? v1::SUBCARRIER_TABLE_VHT40_DATA
+                               : v1::SUBCARRIER_TABLE_VHT80_DATA);
   } else if (known && p.subcarriers == csi::FullFftSubcarriers(p.bandwidth)) {
     m.set_subcarrier_table(v1::SUBCARRIER_TABLE_FULL_FFT);
   } else {
@@ -81,22 +91,34 @@ v1::CsiPacket CsiToProto(const csi::CsiPacket& p) {
 
 int64_t EnvelopeTime(const v1::Envelope& e) {
   switch (e.payload_case()) {
-    case v1::Envelope::kCsi: return e.csi().timestamp_ns();
-    case v1::Envelope::kBearing: return e.bearing().timestamp_ns();
-    case v1::Envelope::kOdometry: return e.odometry().timestamp_ns();
-    case v1::Envelope::kPose: return e.pose().timestamp_ns();
-    case v1::Envelope::kMapToOdom: return e.map_to_odom().timestamp_ns();
-    case v1::Envelope::kApMap: return e.ap_map().timestamp_ns();
-    default: return 0;
+    case v1::Envelope::kCsi:
+      return e.csi().timestamp_ns();
+    case v1::Envelope::kBearing:
+      return e.bearing().timestamp_ns();
+    case v1::Envelope::kOdometry:
+      return e.odometry().timestamp_ns();
+    case v1::Envelope::kPose:
+      return e.pose().timestamp_ns();
+    case v1::Envelope::kMapToOdom:
+      return e.map_to_odom().timestamp_ns();
+    case v1::Envelope::kApMap:
+      return e.ap_map().timestamp_ns();
+    default:
+      return 0;
   }
 }
 
 bool ParseOdometrySource(const std::string& name, v1::OdometrySource* out) {
-  if (name == "vio") *out = v1::ODOMETRY_SOURCE_VIO;
-  else if (name == "lio") *out = v1::ODOMETRY_SOURCE_LIO;
-  else if (name == "wheel") *out = v1::ODOMETRY_SOURCE_WHEEL;
-  else if (name == "other") *out = v1::ODOMETRY_SOURCE_OTHER;
-  else return false;
+  if (name == "vio")
+    *out = v1::ODOMETRY_SOURCE_VIO;
+  else if (name == "lio")
+    *out = v1::ODOMETRY_SOURCE_LIO;
+  else if (name == "wheel")
+    *out = v1::ODOMETRY_SOURCE_WHEEL;
+  else if (name == "other")
+    *out = v1::ODOMETRY_SOURCE_OTHER;
+  else
+    return false;
   return true;
 }
 

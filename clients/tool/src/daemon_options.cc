@@ -1,5 +1,9 @@
 #include "viwid/tool/daemon_options.h"
 
+#include <stdexcept>
+
+#include "viwid/io/config.h"
+
 namespace viwid::tool {
 
 void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help) {
@@ -32,6 +36,16 @@ int TimeoutMs(const ArgParser& p) {
   const int64_t t = p.GetInt("timeout-ms");
   if (t <= 0 || t > 3600000) throw UsageError("--timeout-ms must be in 1..3600000");
   return static_cast<int>(t);
+}
+
+v1::DaemonConfig DaemonConfigOption(const ArgParser& p) {
+  v1::DaemonConfig config = io::DefaultDaemonConfig();
+  std::string error;
+  if (p.Has("config") && !io::LoadDaemonConfig(p.Get("config"), &config, &error)) {
+    throw std::runtime_error(error);
+  }
+  if (!io::CheckDaemonConfig(config, &error)) throw std::runtime_error("configuration: " + error);
+  return config;
 }
 
 }  // namespace viwid::tool

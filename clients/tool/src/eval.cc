@@ -1,10 +1,9 @@
 #include "viwid/tool/eval.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>
-
-#include <Eigen/Geometry>
 
 #include "viwid/tool/errors.h"
 

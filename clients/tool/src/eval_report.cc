@@ -122,10 +122,10 @@ std::string FormatEvalTable(const EvalReport& r) {
                  [](const TrajectoryResult& t) -> const Stats& { return t.se3.rot_deg; }));
   add(stats_rows("XY error, SE(2)-aligned", "[m]",
                  [](const TrajectoryResult& t) -> const Stats& { return t.se2.trans_xy; }));
-  rows.push_back({"RPE trans median [m]",
-                  [](const TrajectoryResult& t) { return t.rpe_trans_m.median; }});
-  rows.push_back({"RPE rot median [deg]",
-                  [](const TrajectoryResult& t) { return t.rpe_rot_deg.median; }});
+  rows.push_back(
+      {"RPE trans median [m]", [](const TrajectoryResult& t) { return t.rpe_trans_m.median; }});
+  rows.push_back(
+      {"RPE rot median [deg]", [](const TrajectoryResult& t) { return t.rpe_rot_deg.median; }});
 
   std::string out;
   char buf[256];
@@ -142,9 +142,11 @@ std::string FormatEvalTable(const EvalReport& r) {
     }
     out += "\n";
   }
-  std::snprintf(buf, sizeof(buf), "(%zu poses matched over %.1f s, %.1f m of ground truth;"
-                " RPE over %.2f s)\n", r.estimate.matched, r.estimate.duration_s,
-                r.estimate.gt_length_m, r.estimate.rpe_delta_s);
+  std::snprintf(buf, sizeof(buf),
+                "(%zu poses matched over %.1f s, %.1f m of ground truth;"
+                " RPE over %.2f s)\n",
+                r.estimate.matched, r.estimate.duration_s, r.estimate.gt_length_m,
+                r.estimate.rpe_delta_s);
   out += buf;
   if (r.aps) {
     out += "\nAP position errors [m]:\n";

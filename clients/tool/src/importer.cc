@@ -14,10 +14,14 @@ namespace {
 
 int KindRank(const v1::Envelope& e) {
   switch (e.payload_case()) {
-    case v1::Envelope::kOdometry: return 0;
-    case v1::Envelope::kBearing: return 1;
-    case v1::Envelope::kCsi: return 2;
-    default: return 3;
+    case v1::Envelope::kOdometry:
+      return 0;
+    case v1::Envelope::kBearing:
+      return 1;
+    case v1::Envelope::kCsi:
+      return 2;
+    default:
+      return 3;
   }
 }
 
@@ -88,11 +92,12 @@ ImportReport Import(const ImportOptions& o) {
                              std::to_string(cr.first_out_of_order_packet) + "); sorted");
     }
     if (cr.rejected) {
-      rep.warnings.push_back(f + ": " + std::to_string(cr.rejected) +
-                             " packet(s) refused by the input checks and skipped (first: " +
-                             cr.first_rejected + ")");
+      rep.warnings.push_back(
+          f + ": " + std::to_string(cr.rejected) +
+          " packet(s) refused by the input checks and skipped (first: " + cr.first_rejected + ")");
     }
-    if (!packets.empty()) check_span(f, packets.front().timestamp_ns(), packets.back().timestamp_ns());
+    if (!packets.empty())
+      check_span(f, packets.front().timestamp_ns(), packets.back().timestamp_ns());
     rep.csi += packets.size();
     for (v1::CsiPacket& p : packets) {
       v1::Envelope e;

@@ -101,8 +101,10 @@ class HeaderParser {
       if (digits == 0) Fail("expected a shape entry");
       out.push_back(v);
       if (out.size() > 16) Fail("more than 16 dimensions");
-      if (Peek() == ',') ++i_;
-      else if (Peek() != ')') Fail("expected ',' or ')' in shape");
+      if (Peek() == ',')
+        ++i_;
+      else if (Peek() != ')')
+        Fail("expected ',' or ')' in shape");
     }
   }
 
@@ -113,7 +115,8 @@ class HeaderParser {
 
 uint64_t ReadLe(const char* p, size_t n) {
   uint64_t v = 0;
-  for (size_t i = 0; i < n; ++i) v |= static_cast<uint64_t>(static_cast<unsigned char>(p[i])) << (8 * i);
+  for (size_t i = 0; i < n; ++i)
+    v |= static_cast<uint64_t>(static_cast<unsigned char>(p[i])) << (8 * i);
   return v;
 }
 

@@ -1,7 +1,7 @@
 // .npz archives through libzip: every "<key>.npy" member parsed by ParseNpy.
-#include <memory>
-
 #include <zip.h>
+
+#include <memory>
 
 #include "viwid/tool/errors.h"
 #include "viwid/tool/npy.h"

@@ -11,7 +11,8 @@ namespace viwid::tool {
 namespace {
 
 // A per-file scalar or per-packet entry of an optional metadata array.
-const NpyArray* Optional(const std::map<std::string, NpyArray>& m, const char* a, const char* b = "") {
+const NpyArray* Optional(const std::map<std::string, NpyArray>& m, const char* a,
+                         const char* b = "") {
   auto it = m.find(a);
   if (it == m.end() && b[0] != '\0') it = m.find(b);
   return it == m.end() ? nullptr : &it->second;
@@ -26,23 +27,46 @@ size_t EntryIndex(const NpyArray& a, size_t packet, size_t packets, const std::s
 
 v1::Bandwidth BandwidthOf(int mhz) {
   switch (mhz) {
-    case 20: return v1::BANDWIDTH_20MHZ;
-    case 40: return v1::BANDWIDTH_40MHZ;
-    case 80: return v1::BANDWIDTH_80MHZ;
-    default: return v1::BANDWIDTH_UNSPECIFIED;
+    case 20:
+      return v1::BANDWIDTH_20MHZ;
+    case 40:
+      return v1::BANDWIDTH_40MHZ;
+    case 80:
+      return v1::BANDWIDTH_80MHZ;
+    default:
+      return v1::BANDWIDTH_UNSPECIFIED;
   }
 }
 
 // Subcarrier count -> (bandwidth MHz, table); false if unknown.
 bool LayoutOf(size_t n, int* mhz, v1::SubcarrierTable* table) {
   switch (n) {
-    case 52: *mhz = 20; *table = v1::SUBCARRIER_TABLE_VHT20_DATA; return true;
-    case 108: *mhz = 40; *table = v1::SUBCARRIER_TABLE_VHT40_DATA; return true;
-    case 234: *mhz = 80; *table = v1::SUBCARRIER_TABLE_VHT80_DATA; return true;
-    case 64: *mhz = 20; *table = v1::SUBCARRIER_TABLE_FULL_FFT; return true;
-    case 128: *mhz = 40; *table = v1::SUBCARRIER_TABLE_FULL_FFT; return true;
-    case 256: *mhz = 80; *table = v1::SUBCARRIER_TABLE_FULL_FFT; return true;
-    default: return false;
+    case 52:
+      *mhz = 20;
+      *table = v1::SUBCARRIER_TABLE_VHT20_DATA;
+      return true;
+    case 108:
+      *mhz = 40;
+      *table = v1::SUBCARRIER_TABLE_VHT40_DATA;
+      return true;
+    case 234:
+      *mhz = 80;
+      *table = v1::SUBCARRIER_TABLE_VHT80_DATA;
+      return true;
+    case 64:
+      *mhz = 20;
+      *table = v1::SUBCARRIER_TABLE_FULL_FFT;
+      return true;
+    case 128:
+      *mhz = 40;
+      *table = v1::SUBCARRIER_TABLE_FULL_FFT;
+      return true;
+    case 256:
+      *mhz = 80;
+      *table = v1::SUBCARRIER_TABLE_FULL_FFT;
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -69,8 +93,9 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
   const NpyArray& t = need("t");
   if (h.kind != 'c') throw InputError(path + ": H must be complex (complex64 or complex128)");
   if (h.shape.size() != 3 && h.shape.size() != 4) {
-    throw InputError(path + ": H must have shape [packets, subcarriers, rx, tx] or "
-                            "[packets, subcarriers, rx]");
+    throw InputError(path +
+                     ": H must have shape [packets, subcarriers, rx, tx] or "
+                     "[packets, subcarriers, rx]");
   }
   const size_t packets = h.shape[0], n_sc = h.shape[1], n_rx = h.shape[2];
   const size_t n_tx = h.shape.size() == 4 ? h.shape[3] : 1;
@@ -110,13 +135,15 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
     pkt.set_transmitter_mac(id);
     pkt.set_receiver_id(options.receiver_id);
     int channel = options.channel;
-    if (channel == 0 && chan) channel = static_cast<int>(chan->AsDouble(EntryIndex(*chan, p, packets, path + ": chan")));
+    if (channel == 0 && chan)
+      channel = static_cast<int>(chan->AsDouble(EntryIndex(*chan, p, packets, path + ": chan")));
     if (channel <= 0) {
       throw InputError(path + ": no channel number (array 'chan' or option --csi-channel)");
     }
     pkt.set_channel(static_cast<uint32_t>(channel));
     int mhz = options.bandwidth_mhz;
-    if (mhz == 0 && bw) mhz = static_cast<int>(bw->AsDouble(EntryIndex(*bw, p, packets, path + ": bw")));
+    if (mhz == 0 && bw)
+      mhz = static_cast<int>(bw->AsDouble(EntryIndex(*bw, p, packets, path + ": bw")));
     if (mhz == 0) mhz = layout_mhz;
     if (mhz != layout_mhz) {
       throw InputError(where + ": " + std::to_string(n_sc) + " subcarriers do not fit " +

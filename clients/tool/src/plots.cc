@@ -53,8 +53,8 @@ void MakeDirs(const std::string& dir) {
   for (size_t i = 0; i <= dir.size(); ++i) {
     if (i == dir.size() || dir[i] == '/') {
       if (!partial.empty() && ::mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
-        throw std::runtime_error("cannot create directory '" + partial + "': " +
-                                 std::strerror(errno));
+        throw std::runtime_error("cannot create directory '" + partial +
+                                 "': " + std::strerror(errno));
       }
     }
     if (i < dir.size()) partial += dir[i];
@@ -80,9 +80,8 @@ std::vector<std::string> WritePlots(const std::string& dir, const PlotInputs& in
   MakeDirs(dir);
   JsonWriter j;
   j.BeginObject();
-  j.Key("t0_s").Number(in.groundtruth->empty()
-                           ? 0.0
-                           : static_cast<double>(in.groundtruth->front().t_ns) * 1e-9);
+  j.Key("t0_s").Number(
+      in.groundtruth->empty() ? 0.0 : static_cast<double>(in.groundtruth->front().t_ns) * 1e-9);
   j.Key("groundtruth_xy");
   XyArray(j, *in.groundtruth);
   j.Key("estimate_xy");

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "viwid/tool/convert.h"
 #include "viwid/io/recording.h"
+#include "viwid/tool/convert.h"
 #include "viwid/tool/importer.h"
 
 namespace viwid::tool {
@@ -46,11 +46,10 @@ BearingCalibration CalibrateBearingErrors(sim::ScenarioConfig* config,
     c.core_scale *= std::clamp(rm, 0.5, 2.0);
     c.bad_scale *= std::clamp(rp, 0.5, 2.0);
   }
-  throw std::runtime_error("bearing error model did not reach median " +
-                           std::to_string(target.median_deg) + " deg, p90 " +
-                           std::to_string(target.p90_deg) + " deg (got " +
-                           std::to_string(c.stats.median_deg) + ", " +
-                           std::to_string(c.stats.p90_deg) + ")");
+  throw std::runtime_error(
+      "bearing error model did not reach median " + std::to_string(target.median_deg) +
+      " deg, p90 " + std::to_string(target.p90_deg) + " deg (got " +
+      std::to_string(c.stats.median_deg) + ", " + std::to_string(c.stats.p90_deg) + ")");
 }
 
 void ScaleOdometryDrift(sim::OdometrySpec* s, double f) {
@@ -89,13 +88,8 @@ std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
   std::vector<v1::Envelope> out = OdometryEnvelopes(run);
   out.reserve(out.size() + run.bearings.size());
   for (const sim::SimulatedBearing& b : run.bearings) {
-    v1::Envelope e;
-    v1::Bearing* m = e.mutable_bearing();
-    m->set_timestamp_ns(b.t_ns);
-    m->set_ap_mac(b.ap_id);
-    m->set_azimuth_rad(b.azimuth_rad);
-    m->set_rssi_dbm(b.rssi_dbm);
-    m->set_front_back_ambiguous(b.front_back_ambiguous);
+    v1::Envelope e = BearingEnvelope({b.t_ns, b.ap_id, b.azimuth_rad, b.rssi_dbm});
+    e.mutable_bearing()->set_front_back_ambiguous(b.front_back_ambiguous);
     out.push_back(std::move(e));
   }
   return MergeByTime(std::move(out));
@@ -103,10 +97,14 @@ std::vector<v1::Envelope> BearingModeEnvelopes(const sim::SimulatedRun& run) {
 
 int ChannelForBandwidth(int mhz) {
   switch (mhz) {
-    case 20: return 36;
-    case 40: return 38;
-    case 80: return 42;
-    default: throw std::runtime_error("bandwidth must be 20, 40 or 80 MHz");
+    case 20:
+      return 36;
+    case 40:
+      return 38;
+    case 80:
+      return 42;
+    default:
+      throw std::runtime_error("bandwidth must be 20, 40 or 80 MHz");
   }
 }
 

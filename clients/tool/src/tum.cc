@@ -44,7 +44,8 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
 std::string FormatNsAsSeconds(int64_t t_ns) {
   char buf[48];
   const char* sign = t_ns < 0 ? "-" : "";
-  const uint64_t a = t_ns < 0 ? static_cast<uint64_t>(-(t_ns + 1)) + 1 : static_cast<uint64_t>(t_ns);
+  const uint64_t a =
+      t_ns < 0 ? static_cast<uint64_t>(-(t_ns + 1)) + 1 : static_cast<uint64_t>(t_ns);
   std::snprintf(buf, sizeof(buf), "%s%" PRIu64 ".%09" PRIu64, sign, a / 1000000000u,
                 a % 1000000000u);
   return buf;
@@ -73,8 +74,9 @@ Trajectory ParseTum(const std::string& text, const std::string& name, TumReadRep
     double v[7];
     for (int i = 0; i < 7; ++i) {
       if (!ParseFiniteDouble(f[i + 1], &v[i])) {
-        throw InputError(name, lineno, "field " + std::to_string(i + 2) + " '" + f[i + 1] +
-                                           "' is not a finite number");
+        throw InputError(
+            name, lineno,
+            "field " + std::to_string(i + 2) + " '" + f[i + 1] + "' is not a finite number");
       }
     }
     Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // w, x, y, z

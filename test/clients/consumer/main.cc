@@ -1,12 +1,12 @@
 // Uses the installed viwid client: resolves the default endpoints, builds and
 // serializes an odometry envelope, connects a publisher and asks a (missing)
 // daemon for its status with a short timeout. Exit 0 when all of that works.
-#include <cstdio>
-
 #include <viwid/client/control.h>
 #include <viwid/client/endpoints.h>
 #include <viwid/client/publisher.h>
 #include <viwid/v1/envelope.pb.h>
+
+#include <cstdio>
 
 int main(int argc, char** argv) {
   const viwid::client::Endpoints eps =

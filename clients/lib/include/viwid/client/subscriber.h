@@ -40,8 +40,7 @@ std::vector<std::string> AllTopics();
 struct Published {
   std::string topic;
   std::string payload;  // the serialized message as received
-  std::variant<std::monostate, v1::PoseEstimate, v1::MapToOdom, v1::ApMap, v1::Status,
-               v1::Bearing>
+  std::variant<std::monostate, v1::PoseEstimate, v1::MapToOdom, v1::ApMap, v1::Status, v1::Bearing>
       value;
 };
 

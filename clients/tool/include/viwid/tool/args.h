@@ -27,15 +27,14 @@ class ArgParser {
   void AddOption(const std::string& name, const std::string& metavar, const std::string& help,
                  const std::string& default_value = "");
   // Repeatable; one occurrence may also take several values ("--csi a.npz b.npz").
-  void AddMultiOption(const std::string& name, const std::string& metavar,
-                      const std::string& help);
+  void AddMultiOption(const std::string& name, const std::string& metavar, const std::string& help);
   void AddPositional(const std::string& name, const std::string& help, bool required = true);
 
   // Parses argv[first..argc). Throws UsageError. Returns false when --help/-h
   // was given (the caller prints Help() and exits 0).
   bool Parse(int argc, char** argv, int first = 2);
 
-  bool Has(const std::string& name) const;  // given on the command line
+  bool Has(const std::string& name) const;         // given on the command line
   std::string Get(const std::string& name) const;  // value or default
   std::vector<std::string> GetAll(const std::string& name) const;
   double GetDouble(const std::string& name) const;  // UsageError if not a number

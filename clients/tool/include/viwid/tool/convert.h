@@ -1,9 +1,8 @@
 // Between the tool's file types and the wire messages (viwid.v1).
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "viwid/csi/types.h"
 #include "viwid/tool/bearings_csv.h"

@@ -7,6 +7,7 @@
 
 #include "viwid/client/endpoints.h"
 #include "viwid/tool/args.h"
+#include "viwid/v1/config.pb.h"
 
 namespace viwid::tool {
 
@@ -20,5 +21,9 @@ client::Endpoints DaemonEndpoints(const ArgParser& p);
 std::string EndpointOr(const ArgParser& p, const std::string& fallback);
 client::SocketOptions DaemonSocketOptions(const ArgParser& p);
 int TimeoutMs(const ArgParser& p);
+
+// The daemon configuration named by --config (checked as viwidd checks it),
+// or the built-in defaults. Throws std::runtime_error naming the problem.
+v1::DaemonConfig DaemonConfigOption(const ArgParser& p);
 
 }  // namespace viwid::tool

@@ -8,12 +8,11 @@
 // v[k] + f (v[k+1] - v[k]) with k + f = p/100 (n - 1).
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "viwid/tool/tum.h"
 
@@ -85,12 +84,12 @@ struct ApError {
   bool estimated = false;  // the estimate has this AP
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
-  double error_m = 0.0, error_xy_m = 0.0;                  // unaligned
-  double error_se3_m = 0.0, error_se3_xy_m = 0.0;          // after the trajectory's SE(3) alignment
+  double error_m = 0.0, error_xy_m = 0.0;          // unaligned
+  double error_se3_m = 0.0, error_se3_xy_m = 0.0;  // after the trajectory's SE(3) alignment
 };
 struct ApResult {
-  std::vector<ApError> aps;        // one per true AP, in the truth file's order
-  size_t extra_estimated = 0;      // estimated APs absent from the truth
+  std::vector<ApError> aps;    // one per true AP, in the truth file's order
+  size_t extra_estimated = 0;  // estimated APs absent from the truth
   Stats error_m, error_xy_m, error_se3_m;
 };
 // Matches APs by id. The SE(3) column applies `se3_alignment` (the

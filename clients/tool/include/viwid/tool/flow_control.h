@@ -26,11 +26,11 @@
 namespace viwid::tool {
 
 struct FlowCounters {
-  uint64_t taken = 0;         // as above, absolute
+  uint64_t taken = 0;  // as above, absolute
   uint64_t ingest_depth = 0;
-  uint64_t dropped = 0;       // sum of every dropped counter, absolute
+  uint64_t dropped = 0;  // sum of every dropped counter, absolute
   uint64_t received = 0;
-  uint64_t rejected = 0;      // every rejected counter, absolute
+  uint64_t rejected = 0;  // every rejected counter, absolute
 };
 // Reads the counters the flow control needs out of a status.
 FlowCounters ReadFlowCounters(const v1::Status& status);

@@ -12,12 +12,12 @@
 namespace viwid::tool {
 
 struct ImportOptions {
-  std::string odometry_tum;               // required
-  std::string bearings_csv;               // optional
-  std::vector<std::string> csi_npz;       // optional, any number
+  std::string odometry_tum;          // required
+  std::string bearings_csv;          // optional
+  std::vector<std::string> csi_npz;  // optional, any number
   NpzCsiOptions csi;
   v1::OdometrySource odometry_source = v1::ODOMETRY_SOURCE_OTHER;
-  std::string output;                     // the recording to write
+  std::string output;  // the recording to write
   std::string description;
 };
 

@@ -18,10 +18,10 @@
 namespace viwid::tool {
 
 struct NpyArray {
-  char kind = 0;          // 'f', 'c', 'i', 'u', 'b', 'S', 'U'
-  size_t item_size = 0;   // bytes per element (U: 4 per character)
+  char kind = 0;         // 'f', 'c', 'i', 'u', 'b', 'S', 'U'
+  size_t item_size = 0;  // bytes per element (U: 4 per character)
   std::vector<size_t> shape;
-  std::string data;       // raw little-endian element bytes, C order
+  std::string data;  // raw little-endian element bytes, C order
 
   size_t size() const;  // number of elements
   // Element i converted (numeric kinds; c returns the real part for AsDouble).

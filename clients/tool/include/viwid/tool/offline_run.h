@@ -16,8 +16,9 @@
 namespace viwid::tool {
 
 struct OfflineRunResult {
-  Trajectory online;    // one pose per accepted odometry message, as published
-  Trajectory smoothed;  // each keyframe's last fixed-lag estimate (when it left the window, or at the end)
+  Trajectory online;  // one pose per accepted odometry message, as published
+  Trajectory
+      smoothed;  // each keyframe's last fixed-lag estimate (when it left the window, or at the end)
   v1::ApMap map;        // the final AP map
   uint64_t inputs = 0;  // input messages read
   uint64_t solves = 0;

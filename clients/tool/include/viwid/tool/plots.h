@@ -17,7 +17,7 @@ struct PlotInputs {
   const Trajectory* estimate = nullptr;
   const Trajectory* odometry = nullptr;  // optional
   const TrajectoryResult* estimate_result = nullptr;
-  const TrajectoryResult* odometry_result = nullptr;  // optional
+  const TrajectoryResult* odometry_result = nullptr;      // optional
   const std::vector<ApPosition>* aps_truth = nullptr;     // optional
   const std::vector<ApPosition>* aps_estimate = nullptr;  // optional
 };

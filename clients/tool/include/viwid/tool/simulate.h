@@ -38,8 +38,8 @@ struct BearingCalibration {
 // the simulator a few times (deterministic for the config's seed). Throws
 // std::runtime_error when the target cannot be reached (e.g. p90 < median).
 BearingCalibration CalibrateBearingErrors(sim::ScenarioConfig* config,
-                                          const BearingErrorTarget& target,
-                                          double tolerance = 0.02, int max_iterations = 12);
+                                          const BearingErrorTarget& target, double tolerance = 0.02,
+                                          int max_iterations = 12);
 
 // Scales every drift parameter of the configured odometry kind by `factor`.
 void ScaleOdometryDrift(sim::OdometrySpec* spec, double factor);

@@ -8,11 +8,10 @@
 // reading back is lossless.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace viwid::tool {
 
@@ -25,10 +24,10 @@ using Trajectory = std::vector<StampedPose>;
 // What reading a file found besides the poses. Out-of-order lines are sorted
 // into place (stable), repeated timestamps keep the first pose.
 struct TumReadReport {
-  size_t lines = 0;              // lines in the file
-  size_t poses = 0;              // poses returned
-  size_t out_of_order = 0;       // lines whose time was below the previous line's
-  size_t duplicate_times = 0;    // lines dropped for repeating a timestamp
+  size_t lines = 0;                 // lines in the file
+  size_t poses = 0;                 // poses returned
+  size_t out_of_order = 0;          // lines whose time was below the previous line's
+  size_t duplicate_times = 0;       // lines dropped for repeating a timestamp
   int first_out_of_order_line = 0;  // 1-based; 0 = none
 };
 
