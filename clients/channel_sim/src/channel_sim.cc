@@ -65,12 +65,31 @@ csi::CsiPacket ChannelSimulator::Packet(const csi::ArrayGeometry& array, const P
     for (int m = 0; m < m_count; ++m) tau[k].push_back(p.delay_s - array.positions()[m].dot(u) / kSpeedOfLight);
   }
 
-  // Clean channel, then noise scaled to the mean element power.
+  // Clean channel, then noise scaled to the mean element power. For every
+  // path and antenna, exp(-j 2 pi f_n tau) is advanced from tone to tone by
+  // exp(-j 2 pi df tau)^(k_n - k_{n-1}): one sincos per path and antenna
+  // instead of one per tone (the drift over <= 256 steps is ~1e-13). Phases
+  // are reduced to one cycle in double before the sincos (f tau ~ 100).
+  const size_t path_count = paths.paths.size();
+  auto unit = [](double cycles) { return std::polar(1.0, -2.0 * kPi * (cycles - std::floor(cycles))); };
+  std::vector<std::complex<double>> phasor(path_count * m_count), step(path_count * m_count);
+  const double f0 = fc_ + subcarriers_.front() * csi::kSubcarrierSpacingHz;
+  for (size_t k = 0; k < path_count; ++k) {
+    for (int m = 0; m < m_count; ++m) {
+      const double t = tau[k][static_cast<size_t>(m)];
+      phasor[k * m_count + m] = unit(f0 * t);
+      step[k * m_count + m] = unit(csi::kSubcarrierSpacingHz * t);
+    }
+  }
   std::vector<std::complex<double>> x(static_cast<size_t>(n_count) * m_count * s_count);
   double power = 0.0;
   for (int n = 0; n < n_count; ++n) {
     const int k_index = subcarriers_[static_cast<size_t>(n)];
-    const double f = fc_ + k_index * csi::kSubcarrierSpacingHz;
+    if (n > 0) {
+      for (int gap = k_index - subcarriers_[static_cast<size_t>(n) - 1]; gap > 0; --gap) {
+        for (size_t i = 0; i < phasor.size(); ++i) phasor[i] *= step[i];
+      }
+    }
     // psi_n: common phase plus STO slope, shared by all antennas.
     std::complex<double> common = std::polar(1.0, -(phi0 + 2.0 * kPi * k_index * csi::kSubcarrierSpacingHz * sto));
     if (impairments_.nexmon_subband_flip && csi::IsNexmonFlippedSubcarrier(radio_.bandwidth, k_index)) {
@@ -81,12 +100,9 @@ csi::CsiPacket ChannelSimulator::Packet(const csi::ArrayGeometry& array, const P
           impairments_.antenna_gain.empty() ? 1.0 : impairments_.antenna_gain[static_cast<size_t>(m)];
       for (int s = 0; s < s_count; ++s) {
         std::complex<double> v(0.0, 0.0);
-        for (size_t k = 0; k < paths.paths.size(); ++k) {
+        for (size_t k = 0; k < path_count; ++k) {
           const Path& p = paths.paths[k];
-          // exp(-j 2 pi f tau), the phase reduced in double before the
-          // product so large f * tau keeps its precision.
-          const double cycles = f * tau[k][static_cast<size_t>(m)];
-          std::complex<double> term = p.gain * std::polar(1.0, -2.0 * kPi * (cycles - std::floor(cycles)));
+          std::complex<double> term = p.gain * phasor[k * m_count + m];
           if (!p.stream_gain.empty()) term *= p.stream_gain[static_cast<size_t>(s) % p.stream_gain.size()];
           v += term;
         }

@@ -6,6 +6,7 @@
 //   (c) Fft2dPerPacket  2D-FFT bearing for every packet (window of 1 packet)
 //   (d) MusicPerPacket  (a) + MUSIC for every packet
 //   Fft2dAllDelaysPerPacket: (c) over every delay bin (no +-400 ns limit)
+//   ChannelSimPacket: one simulated packet (for the scenario simulator's budget)
 // Run: csi_bench --benchmark_repetitions=5 --benchmark_format=json
 #include <random>
 #include <vector>
@@ -116,12 +117,27 @@ void BM_PacketCovarianceOnly(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// The channel simulator itself: one packet (direct path + 3..6 reflections).
+void BM_ChannelSimPacket(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  sim::RadioConfig radio;
+  radio.bandwidth = BandwidthFor(n);
+  radio.channel = radio.bandwidth == csi::Bandwidth::k20MHz ? 36 : 42;
+  const sim::ChannelSimulator simulator(radio, sim::Impairments{});
+  const csi::ArrayGeometry array = csi::ArrayGeometry::Square19mm();
+  std::mt19937_64 rng(9);
+  const sim::PathSet paths = sim::RandomMultipath(0.3, sim::MultipathOptions{}, rng);
+  for (auto _ : state) benchmark::DoNotOptimize(simulator.Packet(array, paths, 20.0, 0, rng));
+  state.SetItemsProcessed(state.iterations());
+}
+
 BENCHMARK(BM_Covariance)->Arg(234)->Arg(52);
 BENCHMARK(BM_PcabPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_Fft2dPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_Fft2dAllDelaysPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_MusicPerPacket)->Arg(234)->Arg(52);
 BENCHMARK(BM_PacketCovarianceOnly)->Arg(234)->Arg(52);
+BENCHMARK(BM_ChannelSimPacket)->Arg(234)->Arg(52);
 
 }  // namespace
 
