@@ -67,41 +67,31 @@ void BM_Covariance(benchmark::State& state) {
   Run(state, o);
 }
 
-void BM_PcabPerPacket(benchmark::State& state) {
+// A bearing for every packet with `algorithm`; window_packets = 0 keeps
+// the default window.
+csi::FrontendOptions PerPacket(csi::Algorithm algorithm, int window_packets = 0) {
   csi::FrontendOptions o;
-  o.emit_rate_hz = 0.0;  // a bearing for every packet
-  o.min_window_packets = 1;
-  Run(state, o);
-}
-
-void BM_Fft2dPerPacket(benchmark::State& state) {
-  csi::FrontendOptions o;
-  o.algorithm = csi::Algorithm::kFft2d;
+  o.algorithm = algorithm;
   o.emit_rate_hz = 0.0;
   o.min_window_packets = 1;
-  o.max_window_packets = 1;  // one packet per 2D-FFT bearing (the cheapest case)
-  Run(state, o);
+  if (window_packets > 0) o.max_window_packets = window_packets;
+  return o;
 }
+
+void BM_PcabPerPacket(benchmark::State& state) { Run(state, PerPacket(csi::Algorithm::kPcab)); }
+
+// One packet per 2D-FFT bearing (its cheapest case).
+void BM_Fft2dPerPacket(benchmark::State& state) { Run(state, PerPacket(csi::Algorithm::kFft2d, 1)); }
 
 // The same over every delay bin (fft2d_max_delay_s = 0: no +-400 ns limit),
 // i.e. the textbook full 2D transform.
 void BM_Fft2dAllDelaysPerPacket(benchmark::State& state) {
-  csi::FrontendOptions o;
-  o.algorithm = csi::Algorithm::kFft2d;
-  o.emit_rate_hz = 0.0;
-  o.min_window_packets = 1;
-  o.max_window_packets = 1;
+  csi::FrontendOptions o = PerPacket(csi::Algorithm::kFft2d, 1);
   o.estimator.fft2d_max_delay_s = 0.0;
   Run(state, o);
 }
 
-void BM_MusicPerPacket(benchmark::State& state) {
-  csi::FrontendOptions o;
-  o.algorithm = csi::Algorithm::kMusic;
-  o.emit_rate_hz = 0.0;
-  o.min_window_packets = 1;
-  Run(state, o);
-}
+void BM_MusicPerPacket(benchmark::State& state) { Run(state, PerPacket(csi::Algorithm::kMusic)); }
 
 // R_i alone (no checks, no window), for reference.
 void BM_PacketCovarianceOnly(benchmark::State& state) {
