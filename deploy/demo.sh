@@ -108,7 +108,7 @@ data_s=$(awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%.0f", b - a }' "$OUT/
 step "summary"
 printf 'data: %s s of simulated office (odometry 20 Hz, 4 APs x 20 CSI packets/s at 20 MHz)\n' "$data_s"
 printf 'replay through viwidd: %s s\n' "$replay_s"
-printf 'viwidd CPU time: %s s (%s%% of one core per hour of data), peak memory (VmHWM): %.1f MB\n' \
+printf 'viwidd CPU time: %s s (%s%% of one core, had the data come in real time), peak memory (VmHWM): %.1f MB\n' \
   "$cpu_s" "$(awk -v c="$cpu_s" -v d="$data_s" 'BEGIN { printf "%.2f", 100 * c / d }')" \
   "$(awk -v k="$peak_kb" 'BEGIN { print k / 1024 }')"
 printf 'plots: %s/plots/{trajectory,error_over_time,error_cdf}.png\n' "$OUT"

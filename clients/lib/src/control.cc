@@ -1,5 +1,6 @@
 #include "viwid/client/control.h"
 
+#include <cerrno>
 #include <chrono>
 #include <random>
 #include <zmq.hpp>
@@ -36,7 +37,12 @@ class ControlClient::Impl {
             deadline - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
         zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
-        if (zmq::poll(&item, 1, left) == 0) break;
+        try {
+          if (zmq::poll(&item, 1, left) == 0) break;
+        } catch (const zmq::error_t& e) {
+          if (e.num() == EINTR) continue;  // a signal; the deadline still holds
+          throw;
+        }
         zmq::message_t in;
         if (!socket_->recv(in, zmq::recv_flags::dontwait)) continue;
         v1::Reply reply;

@@ -1,6 +1,7 @@
 #include "viwid/client/subscriber.h"
 
 #include <array>
+#include <cerrno>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
@@ -48,10 +49,22 @@ class Subscriber::Impl {
     // "poses"), so the topic frame is compared exactly below.
     for (;;) {
       zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-      if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return std::nullopt;
+      try {
+        if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return std::nullopt;
+      } catch (const zmq::error_t& e) {
+        // A signal (e.g. SIGINT to stop a recorder) interrupts the wait: report
+        // "nothing yet" so the caller can look at its stop flag.
+        if (e.num() == EINTR) return std::nullopt;
+        throw;
+      }
       std::vector<zmq::message_t> frames;
-      const auto n =
-          zmq::recv_multipart(socket_, std::back_inserter(frames), zmq::recv_flags::dontwait);
+      zmq::recv_result_t n;
+      try {
+        n = zmq::recv_multipart(socket_, std::back_inserter(frames), zmq::recv_flags::dontwait);
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) return std::nullopt;
+        throw;
+      }
       if (!n) continue;
       if (frames.size() != 2) {
         ++malformed_;
