@@ -42,5 +42,17 @@ TEST(ApMapIo, JsonCarriesIdsPositionsAndState) {
   EXPECT_NE(j.find("\"observations\":7"), std::string::npos);
 }
 
+TEST(ApMapIo, CsvLeavesOutApsWithoutAPosition) {
+  v1::ApMap map;
+  map.add_aps()->set_ap_mac("placed");
+  map.mutable_aps(0)->set_state(v1::AP_STATE_ACTIVE);
+  map.add_aps()->set_ap_mac("waiting");
+  map.mutable_aps(1)->set_state(v1::AP_STATE_BUFFERING);
+  const auto aps = ApPositions(map);
+  ASSERT_EQ(aps.size(), 1u);
+  EXPECT_EQ(aps[0].id, "placed");
+  EXPECT_NE(FormatApMapJson(map).find("\"waiting\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace viwid::tool

@@ -69,6 +69,7 @@ std::string FormatApCsv(const std::vector<ApPosition>& aps) {
 std::vector<ApPosition> ApPositions(const v1::ApMap& map) {
   std::vector<ApPosition> out;
   for (const v1::ApEstimate& e : map.aps()) {
+    if (e.state() == v1::AP_STATE_BUFFERING) continue;  // no position yet
     ApPosition a;
     a.id = e.ap_mac();
     a.position = Eigen::Vector3d(e.position().x(), e.position().y(), e.position().z());

@@ -19,6 +19,8 @@ std::vector<ApPosition> ReadApCsv(const std::string& path);
 std::vector<ApPosition> ParseApCsv(const std::string& text, const std::string& name);
 std::string FormatApCsv(const std::vector<ApPosition>& aps);
 
+// The positioned APs of a map: those still buffering (no position yet) are
+// left out of the CSV; the JSON lists every AP with its state.
 std::vector<ApPosition> ApPositions(const v1::ApMap& map);
 std::string FormatApMapJson(const v1::ApMap& map);
 // Writes `map` as JSON when path ends in ".json", else as CSV.
