@@ -33,7 +33,12 @@ FlowCounters ReadFlowCounters(const v1::Status& s) {
     c.rejected += v;
     if (IsIngressReject(k)) c.taken += v;
   }
-  for (const auto& [k, v] : s.dropped()) c.dropped += v;
+  for (const auto& [k, v] : s.dropped()) {
+    c.dropped += v;
+    // Dropped at the ingest queue ("ingest_queue/<kind>"): taken off the
+    // socket too, just not kept. (None should be, within the window.)
+    if (k.rfind("ingest_queue", 0) == 0) c.taken += v;
+  }
   c.taken += c.received;
   auto it = s.queue_depth().find("ingest");
   c.ingest_depth = it == s.queue_depth().end() ? 0 : it->second;

@@ -6,8 +6,9 @@
 // but not yet taken off the ingest queue by the estimator thread — below a
 // window, reading the daemon's counters over the control socket:
 //
-//   taken     = Δ received (accepted by validation, counted before queueing)
+//   taken     = Δ received (validated and queued)
 //             + Δ rejected for validation reasons (counted instead of received)
+//             + Δ dropped at the ingest queue (none within the window)
 //   in_flight = sent − taken + queue_depth["ingest"]
 //
 // Δ is against the status read at the start, so other producers' earlier
