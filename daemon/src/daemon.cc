@@ -72,6 +72,10 @@ class Daemon::Impl {
   }
 
   bool Start(std::string* error) {
+    // Issue 7 (CurveZMQ): the ZAP handler (a REP on inproc://zeromq.zap.01 in
+    // context_, checking client keys against curve_allowed_clients_dir) must
+    // be bound here, before any socket that uses it; Bind() then makes the
+    // sockets of remote endpoints CURVE servers.
     try {
       if (!Bind(&input_, ZMQ_PULL, endpoints_.input, "input", error) ||
           !Bind(&publish_, ZMQ_PUB, endpoints_.publish, "publish", error) ||
@@ -188,6 +192,8 @@ class Daemon::Impl {
       return false;
     }
     zmq::socket_t s(context_, type);
+    // Issue 7: for a remote endpoint set curve_server, curve_secretkey (from
+    // curve_secret_key_file) and zap_domain here, before bind.
     // Never wait on close: undelivered output is worthless after shutdown.
     s.set(zmq::sockopt::linger, 0);
     s.set(zmq::sockopt::ipv6, 1);

@@ -4,15 +4,9 @@
 
 #include <algorithm>
 
-namespace viwid::daemon {
+#include "runtime.h"
 
-namespace {
-int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
+namespace viwid::daemon {
 
 void SolveTimer::Add(double ms, bool failed) {
   ++count_;
@@ -69,11 +63,11 @@ PersistenceHealth SharedState::Persistence() const {
 }
 
 void SharedState::Beat(Worker w) {
-  beats_[static_cast<int>(w)].store(SteadyNs(), std::memory_order_relaxed);
+  beats_[static_cast<int>(w)].store(SteadyNowNs(), std::memory_order_relaxed);
 }
 
 bool SharedState::AllAlive(std::chrono::steady_clock::duration max_age) const {
-  const int64_t now = SteadyNs();
+  const int64_t now = SteadyNowNs();
   const int64_t limit = std::chrono::duration_cast<std::chrono::nanoseconds>(max_age).count();
   for (const auto& b : beats_) {
     if (now - b.load(std::memory_order_relaxed) > limit) return false;

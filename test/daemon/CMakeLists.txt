@@ -13,13 +13,15 @@ endforeach()
 
 # Integration tests: the real viwidd over real sockets.
 add_library(viwid_daemon_test_harness STATIC daemon_harness.cc)
-target_link_libraries(viwid_daemon_test_harness PUBLIC viwid_proto cppzmq GTest::gtest
+target_link_libraries(viwid_daemon_test_harness PUBLIC viwid_proto cppzmq
                       PRIVATE viwid_warnings)
 target_compile_definitions(viwid_daemon_test_harness PRIVATE VIWIDD_PATH="$<TARGET_FILE:viwidd>")
+target_include_directories(viwid_daemon_test_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(viwid_daemon_test_harness viwidd)
 set(VIWID_DAEMON_PROCESS_TESTS
   daemon_lifecycle_test
-  daemon_bad_input_test)
+  daemon_bad_input_test
+  daemon_notify_test)
 foreach(t ${VIWID_DAEMON_PROCESS_TESTS})
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_io GTest::gtest_main
@@ -29,7 +31,7 @@ endforeach()
 
 # Simulated robot input (viwid_sim + viwid_channel_sim) for tests and the bench.
 add_library(viwid_daemon_sim_feed STATIC sim_feed.cc)
-target_link_libraries(viwid_daemon_sim_feed PUBLIC viwid_sim viwid_channel_sim viwid_proto
+target_link_libraries(viwid_daemon_sim_feed PUBLIC viwid_sim viwid_channel_sim viwid_daemon viwid_proto
                       PRIVATE viwid_warnings)
 target_include_directories(viwid_daemon_sim_feed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -28,7 +28,8 @@ void RemoveTree(const std::string& path) {
   }
 }
 
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path,
+            const std::vector<std::string>& env = {}) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(VIWIDD_PATH));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -45,6 +46,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (const auto& kv : env) putenv(const_cast<char*>(kv.c_str()));
     execv(VIWIDD_PATH, argv.data());
     _exit(127);
   }
@@ -70,7 +72,8 @@ DaemonProcess::~DaemonProcess() {
   if (!dir_.empty()) RemoveTree(dir_);
 }
 
-bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& extra_args) {
+bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& extra_args,
+                          const std::vector<std::string>& env) {
   std::vector<std::string> args = {"--runtime_dir=" + runtime_dir(), "--state_dir=" + state_dir()};
   if (!config_text_.empty()) {
     const std::string path = dir_ + "/viwidd.textproto";
@@ -78,7 +81,7 @@ bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& ex
     args.push_back("--config=" + path);
   }
   args.insert(args.end(), extra_args.begin(), extra_args.end());
-  pid_ = Spawn(args, dir_ + "/viwidd.log");
+  pid_ = Spawn(args, dir_ + "/viwidd.log", env);
   if (pid_ <= 0) {
     *error = "fork failed";
     return false;

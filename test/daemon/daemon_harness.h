@@ -38,7 +38,9 @@ class DaemonProcess {
 
   // Starts viwidd and waits until its control socket answers a status request.
   // False (with the log in *error) when it exits or does not answer in time.
-  bool Start(std::string* error, const std::vector<std::string>& extra_args = {});
+  // `env` entries ("NAME=value") are added to the daemon's environment.
+  bool Start(std::string* error, const std::vector<std::string>& extra_args = {},
+             const std::vector<std::string>& env = {});
   // Runs viwidd with these arguments to completion; returns its exit status
   // and its combined output.
   static int RunToCompletion(const std::vector<std::string>& args, std::string* output);

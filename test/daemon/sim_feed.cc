@@ -7,29 +7,52 @@
 
 #include "viwid/csi/array_geometry.h"
 #include "viwid/csi/subcarriers.h"
+#include "viwid/daemon/translate.h"
 #include "viwid/sim/channel_sim.h"
 
 namespace viwid::daemon::testing {
 
 namespace {
 
-void SetPose(const Eigen::Isometry3d& t, v1::Pose* p) {
-  Eigen::Quaterniond q(t.rotation());
-  q.normalize();
-  p->mutable_position()->set_x(t.translation().x());
-  p->mutable_position()->set_y(t.translation().y());
-  p->mutable_position()->set_z(t.translation().z());
-  p->mutable_orientation()->set_x(q.x());
-  p->mutable_orientation()->set_y(q.y());
-  p->mutable_orientation()->set_z(q.z());
-  p->mutable_orientation()->set_w(q.w());
+v1::Envelope BearingEnvelope(const sim::SimulatedBearing& b) {
+  v1::Envelope e;
+  auto* m = e.mutable_bearing();
+  m->set_timestamp_ns(b.t_ns);
+  m->set_ap_mac(b.ap_id);
+  m->set_azimuth_rad(b.azimuth_rad);
+  m->set_rssi_dbm(b.rssi_dbm);
+  m->set_front_back_ambiguous(b.front_back_ambiguous);
+  return e;
 }
+
+void AddCsi(const FeedOptions& o, const sim::SimulatedRun& run, std::vector<v1::Envelope>* out) {
+  CsiSynthesizer synth(run, 20, o.csi_snr_db, o.seed);
+  std::mt19937_64 rng(o.seed * 104729 + 3);
+  std::uniform_real_distribution<double> jitter(0.7, 1.3);
+  const int64_t t0 = run.truth.front().t_ns;
+  const int64_t t1 = run.truth.back().t_ns;
+  const double period_ns = 1e9 / o.csi_packets_per_s;
+  for (size_t a = 0; a < run.aps.size(); ++a) {
+    for (double t = static_cast<double>(t0) + period_ns * jitter(rng) * a / run.aps.size();
+         t < static_cast<double>(t1); t += period_ns * jitter(rng)) {
+      out->push_back(synth.Packet(a, static_cast<int64_t>(t)));
+    }
+  }
+}
+
+int64_t TimeOf(const v1::Envelope& e) {
+  if (e.has_odometry()) return e.odometry().timestamp_ns();
+  if (e.has_bearing()) return e.bearing().timestamp_ns();
+  return e.csi().timestamp_ns();
+}
+
+}  // namespace
 
 v1::Envelope OdometryEnvelope(const sim::OdometrySample& s) {
   v1::Envelope e;
   auto* o = e.mutable_odometry();
   o->set_timestamp_ns(s.t_ns);
-  SetPose(s.odom_T_body, o->mutable_pose());
+  ToProto(s.odom_T_body, o->mutable_pose());
   if (s.increment_covariance) {
     for (int r = 0; r < 6; ++r) {
       for (int c = 0; c < 6; ++c) {
@@ -43,70 +66,67 @@ v1::Envelope OdometryEnvelope(const sim::OdometrySample& s) {
   return e;
 }
 
-v1::Envelope BearingEnvelope(const sim::SimulatedBearing& b) {
-  v1::Envelope e;
-  auto* m = e.mutable_bearing();
-  m->set_timestamp_ns(b.t_ns);
-  m->set_ap_mac(b.ap_id);
-  m->set_azimuth_rad(b.azimuth_rad);
-  m->set_rssi_dbm(b.rssi_dbm);
-  m->set_front_back_ambiguous(b.front_back_ambiguous);
-  return e;
-}
-
-// Raw CSI: per AP, packets at a fixed rate with jitter; each from the image
-// sources of the AP in the floor's walls (first order) plus floor and ceiling.
-void AddCsi(const FeedOptions& o, const sim::SimulatedRun& run, std::vector<v1::Envelope>* out) {
-  const csi::ArrayGeometry array = csi::ArrayGeometry::Square19mm();
-  sim::RadioConfig radio;
-  radio.channel = 36;
-  radio.bandwidth = csi::Bandwidth::k20MHz;
-  sim::Impairments imp;
-  std::mt19937_64 rng(o.seed * 7919 + 17);
+struct CsiSynthesizer::Impl {
+  csi::ArrayGeometry array = csi::ArrayGeometry::Square19mm();
+  const sim::SimulatedRun* run = nullptr;
+  std::vector<sim::ChannelSimulator> channels;  // one per AP
   sim::Scene scene;
-  scene.reflectors = sim::BoxRoom(0, 0, run.floor.width_m, run.floor.depth_m, 0, 3.0);
-  scene.tx_power_dbm = 20.0;
-  const int64_t t0 = run.truth.front().t_ns;
-  const int64_t t1 = run.truth.back().t_ns;
-  for (size_t a = 0; a < run.aps.size(); ++a) {
-    radio.transmitter = run.aps[a].id;
-    sim::ChannelSimulator channel(radio, imp);
-    std::uniform_real_distribution<double> jitter(0.7, 1.3);
-    const double period_ns = 1e9 / o.csi_packets_per_s;
-    for (double t = static_cast<double>(t0) + period_ns * jitter(rng) * a / run.aps.size();
-         t < static_cast<double>(t1); t += period_ns * jitter(rng)) {
-      const int64_t t_ns = static_cast<int64_t>(t);
-      const Eigen::Isometry3d world_T_array = run.trajectory.PoseAt(t_ns) * run.body_T_array;
-      const sim::PathSet paths = sim::GeometricPaths(array, world_T_array, run.aps[a].position,
-                                                     scene, channel.center_frequency_hz());
-      const csi::CsiPacket p = channel.Packet(array, paths, o.csi_snr_db, t_ns, rng);
-      v1::Envelope e;
-      auto* c = e.mutable_csi();
-      c->set_timestamp_ns(p.t_ns);
-      c->set_transmitter_mac(p.transmitter);
-      c->set_channel(static_cast<uint32_t>(p.channel));
-      c->set_bandwidth(v1::BANDWIDTH_20MHZ);
-      c->set_num_rx(static_cast<uint32_t>(p.num_rx));
-      c->set_num_tx(static_cast<uint32_t>(p.num_tx));
-      c->set_subcarrier_table(v1::SUBCARRIER_TABLE_VHT20_DATA);
-      c->mutable_csi()->Reserve(static_cast<int>(2 * p.h.size()));
-      for (const auto& v : p.h) {
-        c->add_csi(v.real());
-        c->add_csi(v.imag());
-      }
-      c->set_rssi_dbm(std::clamp(p.rssi_dbm, -100.0, 0.0));
-      out->push_back(std::move(e));
-    }
+  double snr_db = 25.0;
+  v1::Bandwidth bandwidth = v1::BANDWIDTH_20MHZ;
+  v1::SubcarrierTable table = v1::SUBCARRIER_TABLE_VHT20_DATA;
+  std::mt19937_64 rng;
+};
+
+CsiSynthesizer::CsiSynthesizer(const sim::SimulatedRun& run, int bandwidth_mhz, double snr_db,
+                               uint64_t seed)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->run = &run;
+  impl_->snr_db = snr_db;
+  impl_->rng.seed(seed * 7919 + 17);
+  impl_->scene.reflectors = sim::BoxRoom(0, 0, run.floor.width_m, run.floor.depth_m, 0, 3.0);
+  impl_->scene.tx_power_dbm = 20.0;
+  sim::RadioConfig radio;
+  if (bandwidth_mhz == 80) {
+    radio.channel = 42;
+    radio.bandwidth = csi::Bandwidth::k80MHz;
+    impl_->bandwidth = v1::BANDWIDTH_80MHZ;
+    impl_->table = v1::SUBCARRIER_TABLE_VHT80_DATA;
+  } else {
+    radio.channel = 36;
+    radio.bandwidth = csi::Bandwidth::k20MHz;
+  }
+  for (const auto& ap : run.aps) {
+    radio.transmitter = ap.id;
+    impl_->channels.emplace_back(radio, sim::Impairments{});
   }
 }
 
-int64_t TimeOf(const v1::Envelope& e) {
-  if (e.has_odometry()) return e.odometry().timestamp_ns();
-  if (e.has_bearing()) return e.bearing().timestamp_ns();
-  return e.csi().timestamp_ns();
-}
+CsiSynthesizer::~CsiSynthesizer() = default;
 
-}  // namespace
+v1::Envelope CsiSynthesizer::Packet(size_t ap, int64_t t_ns) {
+  const sim::SimulatedRun& run = *impl_->run;
+  const sim::ChannelSimulator& channel = impl_->channels[ap];
+  const Eigen::Isometry3d world_T_array = run.trajectory.PoseAt(t_ns) * run.body_T_array;
+  const sim::PathSet paths = sim::GeometricPaths(impl_->array, world_T_array, run.aps[ap].position,
+                                                 impl_->scene, channel.center_frequency_hz());
+  const csi::CsiPacket p = channel.Packet(impl_->array, paths, impl_->snr_db, t_ns, impl_->rng);
+  v1::Envelope e;
+  auto* c = e.mutable_csi();
+  c->set_timestamp_ns(p.t_ns);
+  c->set_transmitter_mac(p.transmitter);
+  c->set_channel(static_cast<uint32_t>(p.channel));
+  c->set_bandwidth(impl_->bandwidth);
+  c->set_num_rx(static_cast<uint32_t>(p.num_rx));
+  c->set_num_tx(static_cast<uint32_t>(p.num_tx));
+  c->set_subcarrier_table(impl_->table);
+  c->mutable_csi()->Reserve(static_cast<int>(2 * p.h.size()));
+  for (const auto& v : p.h) {
+    c->add_csi(v.real());
+    c->add_csi(v.imag());
+  }
+  c->set_rssi_dbm(std::clamp(p.rssi_dbm, -100.0, 0.0));
+  return e;
+}
 
 Feed MakeFeed(const FeedOptions& o) {
   sim::ScenarioConfig config = sim::OfficeScenario(o.odometry, o.duration_s, o.seed);

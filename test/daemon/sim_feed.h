@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,24 @@ struct Feed {
 };
 
 Feed MakeFeed(const FeedOptions& options);
+
+// The robot-side envelope of one odometry sample.
+v1::Envelope OdometryEnvelope(const sim::OdometrySample& s);
+
+// Raw CSI of the run's APs as the 19 mm square array receives it at any
+// time: image sources of each AP in the floor's outer walls, floor and
+// ceiling (viwid_channel_sim), receiver noise and per-packet phase offsets.
+class CsiSynthesizer {
+ public:
+  // bandwidth_mhz 20 (channel 36, 52 tones) or 80 (channel 42, 234 tones).
+  CsiSynthesizer(const sim::SimulatedRun& run, int bandwidth_mhz, double snr_db, uint64_t seed);
+  ~CsiSynthesizer();
+  v1::Envelope Packet(size_t ap, int64_t t_ns);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // The ArrayConfig + estimator settings that match the simulated robot, as
 // DaemonConfig text (square 19 mm array, the run's mounting).
