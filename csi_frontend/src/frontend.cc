@@ -98,7 +98,19 @@ struct Frontend::Transmitter {
     head = (head + 1) % ring.size();
     --size;
     if (!csi.empty()) csi.pop_front();
+    if (size == 0) {
+      sum.setZero();  // exactly, whatever round-off the sum carried
+      rssi_sum = 0.0;
+    } else if (e.r.real().trace() > kDominantRatio * sum.real().trace()) {
+      // Adding a packet far stronger than the rest of the window rounded
+      // away their low digits; subtracting it again leaves round-off of its
+      // size (eps * its power), which would swamp the remaining packets.
+      Recompute();
+    }
   }
+  // Power ratio beyond which a leaving packet triggers a recomputation: the
+  // round-off it leaves is then at most ~1e-12 of the remaining power.
+  static constexpr double kDominantRatio = 1e4;
   void Clear(int m) {
     head = 0;
     size = 0;
@@ -177,6 +189,12 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
   const PacketResult check = CheckPacket(p, array_.num_antennas(), &info);
   if (check != PacketResult::kAccepted) return reject(check);
   if (p.rssi_dbm < options_.min_rssi_dbm) return reject(PacketResult::kLowRssi);
+  const Calibration* cal = calibration_ ? &*calibration_ : nullptr;
+  // R_i before any state changes: finite samples beyond ~1e18 overflow the
+  // float products of x x^H, and one inf/NaN R_i would poison the window
+  // sum (inf - inf) until the next full recomputation.
+  PacketCovariance(p, info, cal, &packet_r_);
+  if (!packet_r_.allFinite()) return reject(PacketResult::kNonFinite);
   PacketResult why = PacketResult::kAccepted;
   Transmitter* tx = FindOrCreate(p.transmitter, p.t_ns, &why);
   if (!tx) return reject(why);
@@ -202,8 +220,7 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
   Transmitter::Entry& slot = tx->Push(static_cast<size_t>(options_.max_window_packets));
   slot.t_ns = p.t_ns;
   slot.rssi_dbm = p.rssi_dbm;
-  const Calibration* cal = calibration_ ? &*calibration_ : nullptr;
-  PacketCovariance(p, info, cal, &slot.r);
+  slot.r.swap(packet_r_);  // the slot's old matrix becomes the next scratch
   tx->sum += slot.r;
   tx->rssi_sum += p.rssi_dbm;
   if (estimator_->needs_csi()) {

@@ -85,6 +85,21 @@ TEST(BadInput, NonFinite) {
   EXPECT_EQ(Submit(p), PacketResult::kNonFinite);
 }
 
+TEST(BadInput, SamplesWhosePowerOverflowsAreNonFinite) {
+  // Finite floats whose products x x^H overflow float: refused before the
+  // transmitter gets any state (an inf R_i would poison its window sum).
+  Frontend f(testing::OnDemand(), ArrayGeometry::Square19mm());
+  CsiPacket p = Good();
+  p.h[5] = std::complex<float>(1e30f, 0.0f);
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kNonFinite);
+  EXPECT_EQ(f.num_transmitters(), 0u);
+  EXPECT_EQ(f.counters().count(PacketResult::kNonFinite), 1u);
+  p = Good();
+  p.t_ns += 1000;
+  EXPECT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+  EXPECT_TRUE(f.EstimateNow(p.transmitter));
+}
+
 TEST(BadInput, UnknownBandwidthAndChannel) {
   CsiPacket p = Good();
   p.bandwidth = Bandwidth::kUnknown;

@@ -140,6 +140,30 @@ TEST_F(FrontendTest, RecomputationKeepsTheSumExact) {
   EXPECT_LT(AbsDiffDeg(ba->azimuth_rad, bb->azimuth_rad), 1e-6);
 }
 
+TEST_F(FrontendTest, AStrongPacketLeavesNoRoundOffBehind) {
+  // One packet 240 dB above the others, then 8 normal ones push it out of
+  // the 8-packet window: the bearing is that of the 8 alone. Only the
+  // dominance rule may recompute the sum here.
+  FrontendOptions o = testing::OnDemand();
+  o.max_window_packets = 8;
+  o.recompute_every = 1'000'000;
+  Frontend f(o, array_), clean(o, array_);
+  CsiPacket strong = Packet(1000, -1.5);
+  for (std::complex<float>& v : strong.h) v *= 1e12f;
+  ASSERT_EQ(f.AddPacket(strong).result, PacketResult::kAccepted);
+  for (int i = 1; i <= 8; ++i) {
+    const CsiPacket p = Packet(1000 + i * 1'000'000LL);
+    ASSERT_EQ(f.AddPacket(p).result, PacketResult::kAccepted);
+    ASSERT_EQ(clean.AddPacket(p).result, PacketResult::kAccepted);
+  }
+  const auto b = f.EstimateNow(simulator_.radio().transmitter);
+  const auto c = clean.EstimateNow(simulator_.radio().transmitter);
+  ASSERT_TRUE(b && c);
+  EXPECT_EQ(b->packet_count, 8);
+  EXPECT_LT(AbsDiffDeg(b->azimuth_rad, c->azimuth_rad), 1e-6);
+  EXPECT_NEAR(b->quality, c->quality, 1e-9);
+}
+
 TEST_F(FrontendTest, MultipleTxStreams) {
   sim::RadioConfig radio;
   radio.num_tx = 2;

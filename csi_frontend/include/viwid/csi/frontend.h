@@ -99,6 +99,7 @@ class Frontend {
   std::unique_ptr<BearingEstimator> estimator_;
   std::unordered_map<std::string, std::unique_ptr<Transmitter>> transmitters_;
   FrontendCounters counters_;
+  Eigen::MatrixXcd packet_r_;  // R_i of the packet being added (reused buffer)
 };
 
 }  // namespace viwid::csi
