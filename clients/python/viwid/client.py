@@ -18,6 +18,7 @@ library (clients/lib, viwid::client):
 import collections
 import itertools
 import random
+import time
 
 import zmq
 
@@ -132,8 +133,18 @@ class Subscriber:
         """
         poller = zmq.Poller()
         poller.register(self._sock, zmq.POLLIN)
+        # One deadline for the whole call: skipped messages must not restart
+        # the wait, or a steady stream of them would keep it from returning.
+        deadline = None if timeout_ms < 0 else time.monotonic() + timeout_ms / 1000.0
+        first = True
         while True:
-            if not poller.poll(None if timeout_ms < 0 else timeout_ms):
+            wait = None
+            if deadline is not None:
+                wait = max(0, int((deadline - time.monotonic()) * 1000))
+                if wait == 0 and not first:
+                    return None
+            first = False
+            if not poller.poll(wait):
                 return None
             frames = self._sock.recv_multipart(zmq.NOBLOCK)
             if len(frames) != 2:

@@ -23,6 +23,15 @@ def _varint(n):
             return bytes(out)
 
 
+def _parse(message, data, what):
+    """ParseFromString, with protobuf's DecodeError reported as ValueError
+    (the one exception this module raises for damage)."""
+    try:
+        message.ParseFromString(data)
+    except Exception as e:  # google.protobuf.message.DecodeError is no ValueError
+        raise ValueError("%s does not parse: %s" % (what, e)) from e
+
+
 class RecordingWriter:
     def __init__(self, path, producer="viwid python", description=""):
         self._f = open(path, "wb")
@@ -59,15 +68,21 @@ class RecordingReader:
         self._f = open(path, "rb")
         self._max = max_record_bytes
         self.header = recording_pb2.RecordingHeader()
-        data = self._next_frame()
-        if data is None:
-            raise ValueError("%s: empty file" % path)
-        self.header.ParseFromString(data)
-        if self.header.magic != MAGIC:
-            raise ValueError("%s: not a viwid recording" % path)
-        if self.header.format_version > FORMAT_VERSION:
-            raise ValueError("%s: format version %d is newer than this reader"
-                             % (path, self.header.format_version))
+        try:
+            data = self._next_frame()
+            if data is None:
+                raise ValueError("%s: empty file" % path)
+            _parse(self.header, data, "%s: the header" % path)
+            if self.header.magic != MAGIC:
+                raise ValueError("%s: not a viwid recording" % path)
+            # As the C++ reader: exactly the version this reader knows.
+            if self.header.format_version != FORMAT_VERSION:
+                raise ValueError("%s: recording format version %d is not supported (this reader"
+                                 " reads version %d)"
+                                 % (path, self.header.format_version, FORMAT_VERSION))
+        except BaseException:
+            self._f.close()
+            raise
 
     def _next_frame(self):
         start = self._f.tell()
@@ -98,11 +113,11 @@ class RecordingReader:
             if data is None:
                 return
             rec = recording_pb2.Record()
-            rec.ParseFromString(data)
+            _parse(rec, data, "the record at byte %d" % start)
             if zlib.crc32(rec.envelope) & 0xFFFFFFFF != rec.crc32:
                 raise ValueError("checksum mismatch in the record at byte %d" % start)
             env = envelope_pb2.Envelope()
-            env.ParseFromString(rec.envelope)
+            _parse(env, rec.envelope, "the envelope in the record at byte %d" % start)
             yield env
 
     def close(self):

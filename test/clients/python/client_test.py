@@ -174,6 +174,62 @@ class NoDaemonTest(unittest.TestCase):
         finally:
             shutil.rmtree(d)
 
+    def test_recording_damage_is_always_a_value_error(self):
+        from viwid.recording import _varint
+        from viwid.v1 import recording_pb2
+        d = tempfile.mkdtemp(prefix="viwid-pytest-")
+        try:
+            path = os.path.join(d, "r.viwidrec")
+            with viwid.RecordingWriter(path) as w:
+                e = envelope_pb2.Envelope()
+                e.odometry.CopyFrom(viwid.make_odometry(10**18, 1, 0))
+                w.append(e)
+            with open(path, "ab") as f:  # a Record whose only field is cut short
+                f.write(_varint(4) + b"\x0a\x05ab")
+            got = []
+            with self.assertRaises(ValueError):
+                with viwid.RecordingReader(path) as r:
+                    for env in r:
+                        got.append(env)
+            self.assertEqual(len(got), 1)  # everything before the damage
+            for version in (0, 2):  # only the version this reader knows
+                h = recording_pb2.RecordingHeader(magic="viwid-recording", format_version=version)
+                data = h.SerializeToString()
+                with open(path, "wb") as f:
+                    f.write(_varint(len(data)) + data)
+                with self.assertRaises(ValueError):
+                    viwid.RecordingReader(path)
+        finally:
+            shutil.rmtree(d)
+
+    def test_receive_timeout_holds_while_junk_keeps_coming(self):
+        # The junk comes from another process (a thread here would share the
+        # GIL and leave gaps): a one-frame message every 2 ms for <= 10 s.
+        d = tempfile.mkdtemp(prefix="viwid-pytest-")
+        endpoint = "ipc://%s/junk.sock" % d
+        junk = subprocess.Popen([sys.executable, "-c", (
+            "import sys, time, zmq\n"
+            "s = zmq.Context().socket(zmq.PUB)\n"
+            "s.setsockopt(zmq.LINGER, 0)\n"
+            "s.bind(sys.argv[1])\n"
+            "end = time.time() + 10\n"
+            "while time.time() < end:\n"
+            "    s.send(b'pose')\n"
+            "    time.sleep(0.002)\n"), endpoint])
+        sub = viwid.Subscriber(endpoint, topics=["pose"])
+        try:
+            for _ in range(100):
+                if sub.malformed:
+                    break
+                self.assertIsNone(sub.receive(200))
+            self.assertGreater(sub.malformed, 0)
+            self.assertIsNone(sub.receive(200))
+            self.assertIsNone(junk.poll(), "receive(200) waited until the publisher stopped")
+        finally:
+            junk.kill()
+            junk.wait()
+            sub.close()
+            shutil.rmtree(d)
 
 if __name__ == "__main__":
     VIWIDD = sys.argv.pop(1)
