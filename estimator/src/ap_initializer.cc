@@ -71,7 +71,10 @@ Eigen::Matrix2d RayInformation(const Eigen::Vector2d& point,
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
   for (size_t i = 0; i < origins.size(); ++i) {
     const Eigen::Vector2d d = point - origins[i];
-    const double r2 = std::max(d.squaredNorm(), 0.09);
+    // Near rays are capped at 2 m: their angular information on the point is
+    // real only if the point is right, and a ghost among the ray origins
+    // (DESIGN §6: correlated bad stretches) must not look certain.
+    const double r2 = std::max(d.squaredNorm(), 4.0);
     const Eigen::Vector2d j = Eigen::Vector2d(-d.y(), d.x()) / r2;  // ∂h/∂p
     info += j * j.transpose() / (sigmas[i] * sigmas[i]);
   }
@@ -144,13 +147,25 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
   TriangulationResult res;
   res.position = p;
   std::vector<Eigen::Vector2d> inlier_origins;
+  std::vector<double> ranges;
+  std::vector<int64_t> blocks;
+  const int64_t block_ns = std::max<int64_t>(1, static_cast<int64_t>(o.block_s * 1e9));
   for (const Ray2& r : rays) {
     double range = 0.0;
     const double e = RayResidual(r, p, &range);
-    if (range >= o.min_range_m && std::abs(e) <= o.inlier_rad) inlier_origins.push_back(r.origin);
+    if (range >= o.min_range_m && std::abs(e) <= o.inlier_rad) {
+      inlier_origins.push_back(r.origin);
+      ranges.push_back(range);
+      blocks.push_back(r.t_ns / block_ns);
+    }
   }
   res.inliers = static_cast<int>(inlier_origins.size());
   if (res.inliers < o.min_inliers || res.inliers < o.min_inlier_fraction * n) return std::nullopt;
+  std::sort(blocks.begin(), blocks.end());
+  const int distinct = static_cast<int>(std::unique(blocks.begin(), blocks.end()) - blocks.begin());
+  if (distinct < o.min_time_blocks) return std::nullopt;
+  std::nth_element(ranges.begin(), ranges.begin() + static_cast<long>(ranges.size() / 2), ranges.end());
+  if (ranges[ranges.size() / 2] < o.min_median_range_m) return std::nullopt;
   res.spread_rad = AngularSpread(p, inlier_origins);
   if (res.spread_rad < o.min_spread_rad) return std::nullopt;
   const double s = o.sigma_rad * o.sigma_inflation;

@@ -106,6 +106,10 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
 }
 
 void Smoother::AfterKeyframe() {
+  if (options_.batch && keyframes_.size() > 200 &&
+      keyframes_.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
+    return;
+  }
   TryInitializeAps();
   Solve();
   UpdateMaturity();
@@ -263,6 +267,7 @@ void Smoother::Reset(bool keep_map) {
   last_odometry_ns_ = 0;
   degraded_ = false;
   marg_log_.clear();
+  marg_poses_.clear();
   if (!keep_map) {
     aps_.clear();
     ap_index_.clear();

@@ -45,8 +45,9 @@ void Smoother::TryInitializeAps() {
   for (ApTrack& ap : aps_) {
     if (ap.state != ApState::kBuffering) continue;
     std::vector<Ray2> rays;
-    auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous) {
+    auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
       Ray2 r;
+      r.t_ns = t_ns;
       r.origin = wa.translation().head<2>();
       const double yaw = Yaw(wa.linear());
       r.azimuth_rad = WrapAngle(yaw + z);
@@ -54,10 +55,10 @@ void Smoother::TryInitializeAps() {
       r.ambiguous = ambiguous;
       rays.push_back(r);
     };
-    for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous);
+    for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
     for (const Keyframe& kf : keyframes_) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
-        add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous);
+        add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
       }
     }
     if (static_cast<int>(rays.size()) < tuning_.triangulation.min_rays) continue;
@@ -65,8 +66,27 @@ void Smoother::TryInitializeAps() {
     topt.sigma_rad = options_.bearing_sigma_rad;
     topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
     const std::optional<TriangulationResult> res = TriangulateRays(rays, topt);
-    if (!res) continue;
-    InitializeAp(&ap, res->position, -1.0, keyframes_.back().t_ns);
+    const int64_t now = keyframes_.back().t_ns;
+    if (!res) {
+      // The rays no longer support the candidate: it was a ghost.
+      if (ap.candidate && now - ap.candidate_ns > static_cast<int64_t>(2e9 * tuning_.triangulation_confirm_s)) {
+        ap.candidate.reset();
+      }
+      continue;
+    }
+    if (!ap.candidate) {
+      ap.candidate = res->position;
+      ap.candidate_ns = now;
+      continue;
+    }
+    if (now - ap.candidate_ns < static_cast<int64_t>(1e9 * tuning_.triangulation_confirm_s)) continue;
+    if ((res->position - *ap.candidate).norm() > tuning_.triangulation_confirm_distance_m) {
+      ap.candidate = res->position;  // moved: start confirming the new one
+      ap.candidate_ns = now;
+      continue;
+    }
+    ap.candidate.reset();
+    InitializeAp(&ap, res->position, -1.0, now);
   }
 }
 
@@ -161,10 +181,10 @@ void Smoother::ComputeApCovariances() const {
     if (ap.state == ApState::kActive) blocks.emplace_back(ap.x.data(), ap.x.data());
   }
   if (blocks.empty()) return;
+  // Sparse QR: the problem is a chain of poses plus a few APs (dense SVD is
+  // cubic in the number of parameters, fatal for the unbounded batch mode).
   ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.null_space_rank = -1;
-  co.min_reciprocal_condition_number = 1e-14;
+  co.algorithm_type = ceres::SPARSE_QR;
   ceres::Covariance covariance(co);
   if (!covariance.Compute(blocks, &problem)) return;
   for (ApTrack& ap : self->aps_) {

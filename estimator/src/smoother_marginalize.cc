@@ -24,25 +24,30 @@
 namespace viwid::est {
 
 void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
-  ap->fixed_rays.push_back(ray);
+  // Keep the set spatially spread (successive rays from one place are
+  // strongly correlated, DESIGN §6): a ray within the minimum spacing of an
+  // existing one is not kept; beyond the cap, the older ray of the closest
+  // pair goes.
+  auto origin = [](const FixedRay& r) { return Eigen::Vector2d(r.world_T_array.translation().head<2>()); };
+  auto& rays = ap->fixed_rays;
+  for (const FixedRay& r : rays) {
+    if ((origin(r) - origin(ray)).norm() < tuning_.fixed_ray_min_spacing_m) return;
+  }
+  rays.push_back(ray);
   const int cap = std::max(tuning_.max_fixed_rays_per_ap, 2);
-  while (static_cast<int>(ap->fixed_rays.size()) > cap) {
-    // Keep the set spatially spread: drop the ray whose origin is closest to
-    // another one (the older of the pair).
+  while (static_cast<int>(rays.size()) > cap) {
     double best = std::numeric_limits<double>::infinity();
     size_t drop = 0;
-    const auto& rays = ap->fixed_rays;
     for (size_t i = 0; i < rays.size(); ++i) {
       for (size_t j = i + 1; j < rays.size(); ++j) {
-        const double d =
-            (rays[i].world_T_array.translation() - rays[j].world_T_array.translation()).head<2>().norm();
+        const double d = (origin(rays[i]) - origin(rays[j])).norm();
         if (d < best) {
           best = d;
           drop = rays[i].t_ns <= rays[j].t_ns ? i : j;
         }
       }
     }
-    ap->fixed_rays.erase(ap->fixed_rays.begin() + static_cast<long>(drop));
+    rays.erase(rays.begin() + static_cast<long>(drop));
   }
 }
 
@@ -162,6 +167,7 @@ void Smoother::MarginalizeOldest() {
   if (tuning_.log_marginalized_bearings) {
     marg_log_.insert(marg_log_.end(), log.begin(), log.end());
   }
+  if (tuning_.log_marginalized_poses) marg_poses_.emplace_back(k0.t_ns, ToIsometry(k0.x));
   keyframes_.pop_front();
   odometry_.TrimBefore(keyframes_.front().t_ns);
   ++stats_.keyframes_marginalized;

@@ -208,7 +208,9 @@ void Smoother::UpdateMaturity() {
     ap.ray_sigma_m = sigma;
     if (!ap.mature && (tuning_.maturity_sigma_m <= 0.0 ||
                        (sigma <= tuning_.maturity_sigma_m &&
-                        static_cast<int>(origins.size()) >= tuning_.maturity_min_observations))) {
+                        static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
+                        keyframes_.back().t_ns - ap.initialized_ns >=
+                            static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s)))) {
       ap.mature = true;
     }
   }

@@ -11,10 +11,12 @@
 // RANSAC over ray pairs (intersection in front of both, enough angle between
 // them; for an ambiguous ray either branch), scored by the number of rays
 // within inlier_rad of the candidate, then Gauss-Newton with Cauchy weights
-// on the inliers. Accepted only with enough inliers, enough angular spread
-// of the inlier rays around the point and a small enough position σ (from
-// the ray information, σ inflated by sigma_inflation for the correlation of
-// successive bearings).
+// on the inliers. Accepted only with enough inliers (a majority), from
+// enough distinct time blocks (one correlated bad stretch must not suffice),
+// enough angular spread of the inlier rays around the point, the point not
+// among the ray origins, and a small enough position σ (from the ray
+// information, σ inflated by sigma_inflation for the correlation of
+// successive bearings and the per-AP bias).
 #pragma once
 
 #include <cstdint>
@@ -59,17 +61,24 @@ struct Ray2 {
   double azimuth_rad = 0.0;          // world direction of the measured bearing
   double mirror_azimuth_rad = 0.0;   // world direction of the π − z branch (ambiguous)
   bool ambiguous = false;
+  int64_t t_ns = 0;                  // measurement time (independence of the support)
 };
 
 struct TriangulationOptions {
   int min_rays = 12;
   int min_inliers = 10;
-  double min_inlier_fraction = 0.35;
+  double min_inlier_fraction = 0.5;
   double inlier_rad = 0.2;
   double sigma_rad = 0.08;
   double sigma_inflation = 2.0;
-  double min_spread_rad = 0.5;      // angular extent of the inlier rays seen from the point
+  double min_spread_rad = 0.6;      // angular extent of the inlier rays seen from the point
   double max_sigma_m = 1.0;         // largest horizontal σ accepted
+  double min_median_range_m = 1.0;  // a point among the ray origins is a ghost, not an AP
+  // Bearing errors come in correlated stretches of up to seconds; a bad
+  // stretch alone can make a few rays agree on a ghost. The inliers must come
+  // from at least this many distinct time blocks of block_s.
+  int min_time_blocks = 6;
+  double block_s = 2.0;
   double min_range_m = 0.3;
   double max_range_m = 60.0;
   double min_pair_angle_rad = 0.15;

@@ -72,6 +72,9 @@ struct ApTrack {
   Eigen::Vector2d init_prior_xy = Eigen::Vector2d::Zero();
   std::vector<FixedRay> fixed_rays;
   RssiPeakTracker rssi;
+  // Triangulation candidate awaiting confirmation (see TryInitializeAps).
+  std::optional<Eigen::Vector2d> candidate;
+  int64_t candidate_ns = 0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 100.0;
   double ray_sigma_m = 1e3;  // horizontal σ from the ray geometry (maturity)
   uint64_t observations = 0;
@@ -113,6 +116,9 @@ class Smoother {
   const MarginalPrior& prior() const { return prior_; }
   const std::vector<ApTrack>& aps() const { return aps_; }
   const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marg_log_; }
+  const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
+    return marg_poses_;
+  }
   // Forces a solve now (batch references call it once at the end).
   void Solve(int max_iterations = -1);
 
@@ -156,6 +162,7 @@ class Smoother {
   std::vector<ApTrack> aps_;
   std::map<std::string, int> ap_index_;
   std::vector<MarginalizedBearing> marg_log_;
+  std::vector<std::pair<int64_t, Eigen::Isometry3d>> marg_poses_;
 
   Eigen::Isometry3d map_T_odom_ = Eigen::Isometry3d::Identity();
   int64_t last_odometry_ns_ = 0;

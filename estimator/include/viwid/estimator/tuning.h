@@ -18,6 +18,7 @@ struct EstimatorTuning {
   // (the authors' behaviour).
   double maturity_sigma_m = 0.5;
   int maturity_min_observations = 15;
+  double maturity_min_age_s = 10.0;  // and this long after initialization
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
@@ -31,6 +32,7 @@ struct EstimatorTuning {
   double fixed_ray_position_sigma_m = 0.15;
   double fixed_ray_yaw_sigma_rad = 0.01;
   int max_fixed_rays_per_ap = 48;
+  double fixed_ray_min_spacing_m = 0.5;
   // Horizontal prior on a newly initialized AP: the RSSI-peak estimate's
   // honest σ; triangulation adds none (its rays become factors themselves,
   // a prior from them would count them twice). <0: no prior.
@@ -42,13 +44,25 @@ struct EstimatorTuning {
   // Solver: Ceres linear solver (dense Schur over the AP/pose structure is
   // not used: the problems are small; see docs/estimator.md).
   bool sparse_linear_solver = true;
+  // A triangulated position is used only when a second triangulation at
+  // least this much later (on the rays then available) lands within
+  // confirm_distance_m of it: a ghost made by one correlated bad stretch, or
+  // by near-parallel rays ahead of the robot, does not survive the robot
+  // moving on.
+  double triangulation_confirm_s = 5.0;
+  double triangulation_confirm_distance_m = 1.0;
   // Triangulation and RSSI-peak parameters.
   TriangulationOptions triangulation;
   RssiPeakOptions rssi;
+  // Batch mode (offline reference): solve after every this many keyframes
+  // (the problem grows without bound there; the final SolveFully matters).
+  int batch_solve_every_keyframes = 20;
   // Pending bearings waiting for odometry to cover their time, at most.
   int max_pending_bearings = 4096;
-  // Keep a log of marginalized bearings (tests).
+  // Keep a log of marginalized bearings and of each keyframe's final
+  // fixed-lag estimate when it leaves the window (tests; grows without bound).
   bool log_marginalized_bearings = false;
+  bool log_marginalized_poses = false;
 };
 
 }  // namespace viwid::est

@@ -1,0 +1,14 @@
+# Estimator benchmarks (never run by ctest).
+#   viwid_bench_estimator_latency — Google Benchmark: update latency vs window
+#                                    length and AP count.
+#   viwid_bench_estimator_accuracy — simulated office runs scored online
+#                                    (docs/estimator.md has the tables).
+if(TARGET viwid_est_testkit)
+  add_executable(viwid_bench_estimator_accuracy accuracy_bench.cc)
+  target_link_libraries(viwid_bench_estimator_accuracy PRIVATE viwid_est_testkit viwid_warnings)
+endif()
+if(TARGET viwid_est_testkit)
+  add_executable(viwid_bench_estimator_latency latency_bench.cc)
+  target_link_libraries(viwid_bench_estimator_latency PRIVATE viwid_est_testkit benchmark::benchmark
+                        viwid_warnings)
+endif()
