@@ -3,6 +3,7 @@
 # CMake package.
 set(VIWID_CLIENT_TESTS
   ap_map_io_test.cc
+  client_lib_test.cc
   bearings_csv_test.cc
   eval_test.cc
   cli_test.cc

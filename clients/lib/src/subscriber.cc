@@ -1,7 +1,10 @@
 #include "viwid/client/subscriber.h"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
+#include <chrono>
+#include <set>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
@@ -37,7 +40,7 @@ class Subscriber::Impl {
  public:
   Impl(const std::string& endpoint, const std::vector<std::string>& topics,
        const SubscriberOptions& options)
-      : context_(1), socket_(context_, zmq::socket_type::sub) {
+      : context_(1), socket_(context_, zmq::socket_type::sub), topics_(topics.begin(), topics.end()) {
     detail::ConfigureSocket(socket_, options.socket);
     socket_.set(zmq::sockopt::rcvhwm, options.receive_hwm);
     for (const std::string& t : topics) socket_.set(zmq::sockopt::subscribe, t);
@@ -45,12 +48,23 @@ class Subscriber::Impl {
   }
 
   std::optional<Published> Receive(int timeout_ms) {
-    // ZeroMQ subscriptions match by prefix ("pose" would also match a topic
-    // "poses"), so the topic frame is compared exactly below.
-    for (;;) {
+    // One deadline for the whole call: skipped messages must not restart the
+    // wait, or a steady stream of them would keep Receive from returning.
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(std::max(timeout_ms, 0));
+    for (bool first = true;; first = false) {
+      std::chrono::milliseconds wait(-1);
+      if (timeout_ms >= 0) {
+        wait = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline - std::chrono::steady_clock::now());
+        if (wait.count() <= 0) {
+          if (!first) return std::nullopt;
+          wait = std::chrono::milliseconds(0);
+        }
+      }
       zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
       try {
-        if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return std::nullopt;
+        if (zmq::poll(&item, 1, wait) == 0) return std::nullopt;
       } catch (const zmq::error_t& e) {
         // A signal (e.g. SIGINT to stop a recorder) interrupts the wait: report
         // "nothing yet" so the caller can look at its stop flag.
@@ -72,6 +86,9 @@ class Subscriber::Impl {
       }
       Published p;
       p.topic = frames[0].to_string();
+      // ZeroMQ subscriptions match by prefix ("pose" also lets "poses"
+      // through): only the exact topics asked for are returned.
+      if (topics_.count(p.topic) == 0) continue;
       p.payload = frames[1].to_string();
       if (!ParseByTopic(&p)) {
         ++malformed_;
@@ -88,6 +105,7 @@ class Subscriber::Impl {
  private:
   zmq::context_t context_;
   zmq::socket_t socket_;
+  std::set<std::string> topics_;  // subscribed, exactly
   uint64_t received_ = 0;
   uint64_t malformed_ = 0;
 };

@@ -204,7 +204,7 @@ class NoDaemonTest(unittest.TestCase):
 
     def test_receive_timeout_holds_while_junk_keeps_coming(self):
         # The junk comes from another process (a thread here would share the
-        # GIL and leave gaps): a one-frame message every 2 ms for <= 10 s.
+        # GIL and leave gaps): 20 one-frame messages every 2 ms for <= 10 s.
         d = tempfile.mkdtemp(prefix="viwid-pytest-")
         endpoint = "ipc://%s/junk.sock" % d
         junk = subprocess.Popen([sys.executable, "-c", (
@@ -214,7 +214,8 @@ class NoDaemonTest(unittest.TestCase):
             "s.bind(sys.argv[1])\n"
             "end = time.time() + 10\n"
             "while time.time() < end:\n"
-            "    s.send(b'pose')\n"
+            "    for _ in range(20):\n"
+            "        s.send(b'pose')\n"
             "    time.sleep(0.002)\n"), endpoint])
         sub = viwid.Subscriber(endpoint, topics=["pose"])
         try:

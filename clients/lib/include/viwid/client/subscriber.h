@@ -58,9 +58,11 @@ class Subscriber {
   Subscriber(const Subscriber&) = delete;
   Subscriber& operator=(const Subscriber&) = delete;
 
-  // The next message, or nullopt when none arrived within timeout_ms
-  // (< 0: wait forever). Malformed messages (wrong frame count, payload that
-  // does not parse as the topic's type) are skipped and counted.
+  // The next message of a subscribed topic, or nullopt when none arrived
+  // within timeout_ms (< 0: wait forever; the limit holds however many
+  // messages are skipped meanwhile). Malformed messages (wrong frame count,
+  // payload that does not parse as the topic's type) are skipped and
+  // counted; topics that only share a subscribed prefix are skipped.
   std::optional<Published> Receive(int timeout_ms);
 
   uint64_t received() const;   // messages returned so far
