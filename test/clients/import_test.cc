@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <limits>
 
 #include "npy_test_util.h"
 #include "tool_runner.h"
@@ -187,6 +188,45 @@ TEST_F(ImportTest, CsiArchivesAreCheckedStrictly) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no array 't'"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(ImportTest, CsiValuesThatDoNotFitAreErrorsNotCasts) {
+  Write("o.tum", kTum);
+  ImportOptions o;
+  o.odometry_tum = Path("o.tum");
+  o.output = Path("r.viwidrec");
+  const size_t n = 52, m = 4;
+  const std::vector<std::complex<float>> h(n * m, {1.0f, 0.5f});
+  auto expect_error = [&](std::map<std::string, std::string> members, const std::string& what) {
+    members.emplace("H", MakeNpy("<c8", {1, n, m, 1}, Bytes(h)));
+    members.emplace("rssi", MakeNpy("<f8", {1}, Bytes(std::vector<double>{-50})));
+    members.emplace("t", MakeNpy("<f8", {1}, Bytes(std::vector<double>{100.2})));
+    testing::WriteNpz(Path("x.npz"), members);
+    o.csi_npz = {Path("x.npz")};
+    try {
+      Import(o);
+      ADD_FAILURE() << "no error for " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  expect_error({{"chan", MakeNpy("<f8", {}, Bytes(std::vector<double>{nan}))}}, "chan is not");
+  expect_error({{"chan", MakeNpy("<f8", {}, Bytes(std::vector<double>{36.5}))}}, "chan is not");
+  expect_error({{"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))},
+                {"bw", MakeNpy("<f8", {}, Bytes(std::vector<double>{1e300}))}},
+               "bw is not");
+  expect_error({{"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))},
+                {"t", MakeNpy("<f8", {1}, Bytes(std::vector<double>{1e300}))}},
+               "int64 ns range");
+  expect_error({{"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))},
+                {"t", MakeNpy("<u8", {1}, Bytes(std::vector<uint64_t>{UINT64_MAX}))}},
+               "int64 ns range");
+  // More antennas than any packet may carry: refused up front.
+  const std::vector<std::complex<float>> wide(n * 20, {1.0f, 0.0f});
+  expect_error({{"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))},
+                {"H", MakeNpy("<c8", {1, n, 20, 1}, Bytes(wide))}},
+               "20 rx");
 }
 
 }  // namespace

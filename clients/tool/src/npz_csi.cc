@@ -70,6 +70,16 @@ bool LayoutOf(size_t n, int* mhz, v1::SubcarrierTable* table) {
   }
 }
 
+// A channel number or bandwidth read from the file (any numeric dtype):
+// a whole number in 0..10000, else an error naming it (a cast of NaN or of
+// a huge value to int is undefined).
+int SmallInt(double v, const std::string& what) {
+  if (!(v >= 0 && v <= 10000) || v != std::floor(v)) {
+    throw InputError(what + " is not a whole number in 0..10000");
+  }
+  return static_cast<int>(v);
+}
+
 std::string Stem(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -99,6 +109,13 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
   }
   const size_t packets = h.shape[0], n_sc = h.shape[1], n_rx = h.shape[2];
   const size_t n_tx = h.shape.size() == 4 ? h.shape[3] : 1;
+  // Before any packet is built: the input checks would refuse every one.
+  const io::ValidationLimits limits;
+  if (n_rx < 1 || n_rx > limits.max_rx || n_tx < 1 || n_tx > limits.max_tx) {
+    throw InputError(path + ": H has " + std::to_string(n_rx) + " rx and " + std::to_string(n_tx) +
+                     " tx; supported are 1.." + std::to_string(limits.max_rx) + " rx and 1.." +
+                     std::to_string(limits.max_tx) + " tx");
+  }
   if (rssi.size() != packets || t.size() != packets) {
     throw InputError(path + ": rssi and t need one entry per packet (" + std::to_string(packets) +
                      "), got " + std::to_string(rssi.size()) + " and " + std::to_string(t.size()));
@@ -124,8 +141,13 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
     const std::string where = path + ": packet " + std::to_string(p);
     v1::CsiPacket pkt;
     const double tv = t.AsDouble(p);
-    if (!std::isfinite(tv) || tv <= 0) throw InputError(where + ": time is not a positive number");
-    pkt.set_timestamp_ns(t_is_ns ? static_cast<int64_t>(tv) : std::llround(tv * 1e9));
+    // Integer t counts ns, floating t seconds; either must fit int64 ns.
+    const double t_ns = t_is_ns ? tv : tv * 1e9;
+    if (!std::isfinite(tv) || tv <= 0 || !(t_ns < 9.2e18)) {
+      throw InputError(where + ": time is not a positive number of " +
+                       (t_is_ns ? "ns" : "seconds") + " within the int64 ns range");
+    }
+    pkt.set_timestamp_ns(std::llround(t_ns));
     std::string id = options.ap_id;
     if (id.empty() && mac) {
       if (mac->is_numeric()) throw InputError(path + ": 'mac' must be a string array");
@@ -135,15 +157,17 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
     pkt.set_transmitter_mac(id);
     pkt.set_receiver_id(options.receiver_id);
     int channel = options.channel;
-    if (channel == 0 && chan)
-      channel = static_cast<int>(chan->AsDouble(EntryIndex(*chan, p, packets, path + ": chan")));
+    if (channel == 0 && chan) {
+      channel = SmallInt(chan->AsDouble(EntryIndex(*chan, p, packets, path + ": chan")),
+                         where + ": chan");
+    }
     if (channel <= 0) {
       throw InputError(path + ": no channel number (array 'chan' or option --csi-channel)");
     }
     pkt.set_channel(static_cast<uint32_t>(channel));
     int mhz = options.bandwidth_mhz;
     if (mhz == 0 && bw)
-      mhz = static_cast<int>(bw->AsDouble(EntryIndex(*bw, p, packets, path + ": bw")));
+      mhz = SmallInt(bw->AsDouble(EntryIndex(*bw, p, packets, path + ": bw")), where + ": bw");
     if (mhz == 0) mhz = layout_mhz;
     if (mhz != layout_mhz) {
       throw InputError(where + ": " + std::to_string(n_sc) + " subcarriers do not fit " +
