@@ -36,6 +36,28 @@ TEST(Cli, WrongUsageExitsWithTwoAndErrorsWithOne) {
             1);
 }
 
+TEST(Cli, NumbersOutOfRangeAreUsageErrorsNotWrappedOrSaturated) {
+  const std::string d = ::testing::TempDir();
+  // 2^32 + 1 APs once became 1 AP through the cast to int; 2^64 saturated.
+  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--aps",
+                   "4294967297"}),
+            2);
+  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--seed",
+                   "18446744073709551617"}),
+            2);
+  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--drift",
+                   "-1"}),
+            2);
+  EXPECT_EQ(Viwid({"import", "--odometry", d + "/o.tum", "--output", d + "/x.viwidrec",
+                   "--csi-channel", "4294967332"}),
+            2);
+  EXPECT_EQ(Viwid({"replay", d + "/x.viwidrec", "--speed", "1e-300"}), 2);
+  EXPECT_EQ(Viwid({"replay", d + "/x.viwidrec", "--fast", "--stall-timeout-ms", "-5"}), 2);
+  EXPECT_EQ(Viwid({"eval", "--groundtruth", d + "/gt.tum", "--estimate", d + "/gt.tum",
+                   "--rpe-delta", "1e300"}),
+            2);
+}
+
 TEST(Cli, EvalFromFilesWithTheOdometryBaselineAndApsInJson) {
   const std::string d = ::testing::TempDir();
   WriteFileText(d + "/gt.tum",

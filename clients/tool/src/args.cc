@@ -1,5 +1,6 @@
 #include "viwid/tool/args.h"
 
+#include <cerrno>
 #include <cstdlib>
 
 #include "viwid/tool/text.h"
@@ -103,11 +104,23 @@ double ArgParser::GetDouble(const std::string& name) const {
 int64_t ArgParser::GetInt(const std::string& name) const {
   const std::string s = Get(name);
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(s.c_str(), &end, 10);
   if (s.empty() || end != s.c_str() + s.size()) {
     throw UsageError("--" + name + " '" + s + "' is not an integer");
   }
+  // strtoll saturates silently; a saturated value could pass a range check.
+  if (errno == ERANGE) throw UsageError("--" + name + " '" + s + "' is out of range");
   return v;
+}
+
+int ArgParser::GetInt(const std::string& name, int min, int max) const {
+  const int64_t v = GetInt(name);
+  if (v < min || v > max) {
+    throw UsageError("--" + name + " must be in " + std::to_string(min) + ".." +
+                     std::to_string(max));
+  }
+  return static_cast<int>(v);
 }
 
 std::string ArgParser::Help() const {

@@ -42,8 +42,11 @@ int CmdEval(int argc, char** argv) {
   EvalOptions options;
   options.rpe_delta_s = p.GetDouble("rpe-delta");
   options.max_gap_s = p.GetDouble("max-gap");
-  if (options.rpe_delta_s <= 0 || options.max_gap_s <= 0) {
-    throw UsageError("--rpe-delta and --max-gap must be positive");
+  // At most a year: beyond it the deltas no longer fit int64 nanoseconds.
+  constexpr double kMaxSeconds = 365 * 24 * 3600.0;
+  if (!(options.rpe_delta_s > 0 && options.rpe_delta_s <= kMaxSeconds) ||
+      !(options.max_gap_s > 0 && options.max_gap_s <= kMaxSeconds)) {
+    throw UsageError("--rpe-delta and --max-gap must be positive (at most a year)");
   }
 
   const Trajectory gt = ReadTum(p.Get("groundtruth"));

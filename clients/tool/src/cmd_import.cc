@@ -42,9 +42,9 @@ int CmdImport(int argc, char** argv) {
     throw UsageError("--odometry-source must be vio, lio, wheel or other");
   }
   o.csi.ap_id = p.Get("csi-ap");
-  if (p.Has("csi-channel")) o.csi.channel = static_cast<int>(p.GetInt("csi-channel"));
+  if (p.Has("csi-channel")) o.csi.channel = p.GetInt("csi-channel", 1, 255);
   if (p.Has("csi-bandwidth")) {
-    o.csi.bandwidth_mhz = static_cast<int>(p.GetInt("csi-bandwidth"));
+    o.csi.bandwidth_mhz = p.GetInt("csi-bandwidth", 20, 80);
     if (o.csi.bandwidth_mhz != 20 && o.csi.bandwidth_mhz != 40 && o.csi.bandwidth_mhz != 80) {
       throw UsageError("--csi-bandwidth must be 20, 40 or 80");
     }

@@ -40,7 +40,7 @@ int CmdReplay(int argc, char** argv) {
               "skipped and counted here. A progress bar with rate and ETA is drawn when\n"
               "stdout is a terminal.");
   p.AddPositional("R", "the recording");
-  p.AddOption("speed", "X", "replay X times real time");
+  p.AddOption("speed", "X", "replay X times real time (0.001..1e6)");
   p.AddFlag("fast", "as fast as the daemon takes it, without loss");
   AddDaemonOptions(p, "the daemon's input endpoint (default: the daemon's default)");
   p.AddOption("control-endpoint", "URL", "the daemon's control endpoint (for --fast)");
@@ -54,9 +54,12 @@ int CmdReplay(int argc, char** argv) {
   const bool fast = p.GetFlag("fast");
   if (fast && p.Has("speed")) throw UsageError("--speed and --fast exclude each other");
   const double speed = p.Has("speed") ? p.GetDouble("speed") : 1.0;
-  if (!(speed > 0)) throw UsageError("--speed must be positive");
+  // Bounded: the wall-clock offset (t - t0) / speed is int64 ns, which holds
+  // ~100 days of recording at the slowest speed.
+  if (!(speed >= 1e-3 && speed <= 1e6)) throw UsageError("--speed must be in 0.001..1e6");
   const int64_t window = p.GetInt("window");
   if (window < 1 || window > 100000) throw UsageError("--window must be in 1..100000");
+  const std::chrono::milliseconds stall_timeout(p.GetInt("stall-timeout-ms", 1, 3600000));
 
   const std::string path = p.Get("R");
   io::RecordingReader reader;
@@ -70,8 +73,7 @@ int CmdReplay(int argc, char** argv) {
   co.timeout_ms = TimeoutMs(p);
   client::ControlClient control(p.Has("control-endpoint") ? p.Get("control-endpoint") : eps.control,
                                 co);
-  FlowControl flow(&control, static_cast<uint64_t>(window),
-                   std::chrono::milliseconds(p.GetInt("stall-timeout-ms")));
+  FlowControl flow(&control, static_cast<uint64_t>(window), stall_timeout);
   if (fast) flow.Start();  // also checks that a daemon is there
 
   ProgressBar bar(stdout, FileSize(path), "msg");

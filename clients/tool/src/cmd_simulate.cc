@@ -110,7 +110,9 @@ int CmdSimulate(int argc, char** argv) {
   sim::ScenarioConfig cfg = BaseScenario(p.Get("scenario"), kind, static_cast<uint64_t>(seed));
   if (p.Has("duration")) cfg.duration_s = p.GetDouble("duration");
   if (p.Has("odometry-rate")) cfg.odometry.rate_hz = p.GetDouble("odometry-rate");
-  ScaleOdometryDrift(&cfg.odometry, p.GetDouble("drift"));
+  const double drift = p.GetDouble("drift");
+  if (drift < 0) throw UsageError("--drift must be >= 0");
+  ScaleOdometryDrift(&cfg.odometry, drift);
   const std::string array = p.Get("array");
   if (array == "linear")
     cfg.SetArray(sim::ArrayKind::kLinear);
@@ -123,8 +125,7 @@ int CmdSimulate(int argc, char** argv) {
     cfg.aps.clear();
   }
   if (p.Has("aps")) {
-    cfg.num_aps = static_cast<int>(p.GetInt("aps"));
-    if (cfg.num_aps < 1 || cfg.num_aps > 256) throw UsageError("--aps must be in 1..256");
+    cfg.num_aps = p.GetInt("aps", 1, 256);
     cfg.aps.clear();
   }
   if (!ParsePair(p.Get("ap-height"), ':', &cfg.ap_height_min_m, &cfg.ap_height_max_m) ||
