@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <queue>
 
 namespace viwid::sim {
@@ -87,6 +88,17 @@ TEST(FloorPlanTest, RejectsTooSmallFloor) {
   FloorSpec s;
   s.width_m = 3.0;
   EXPECT_THROW(MakeOfficeFloorPlan(s), std::invalid_argument);
+}
+
+TEST(FloorPlanTest, RejectsAFloorTooLargeToBuild) {
+  FloorSpec s;
+  s.width_m = 1e12;  // would be 1e11 corridor lines
+  EXPECT_THROW(MakeOfficeFloorPlan(s), std::invalid_argument);
+  s.width_m = 20.0;
+  s.depth_m = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(MakeOfficeFloorPlan(s), std::invalid_argument);
+  s.depth_m = 1000.0;  // the largest allowed still builds
+  EXPECT_GT(MakeOfficeFloorPlan(s).walls.size(), 4u);
 }
 
 TEST(FloorPlanTest, OpenHallHasNoInteriorWalls) {

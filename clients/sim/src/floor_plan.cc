@@ -133,6 +133,14 @@ std::vector<Eigen::Vector3d> FloorPlan::ImageSources(const Eigen::Vector3d& sour
 FloorPlan MakeOfficeFloorPlan(const FloorSpec& spec) {
   const double c = spec.corridor_width_m;
   const double min_extent = 2.0 * spec.corridor_offset_m + c + 1.0;
+  // The corridor grid grows with the floor: bound it (a 1 km floor is
+  // already 100 x 100 blocks of 10 m) so that a typo cannot allocate
+  // without limit.
+  constexpr double kMaxExtent = 1000.0;
+  if (!(spec.width_m <= kMaxExtent && spec.depth_m <= kMaxExtent)) {
+    throw std::invalid_argument("floor: width and depth must be at most " +
+                                std::to_string(static_cast<int>(kMaxExtent)) + " m");
+  }
   if (!(spec.width_m >= min_extent && spec.depth_m >= min_extent) || !(c > 0.0) ||
       !(spec.corridor_offset_m >= 0.5 * c) || !(spec.block_spacing_m > c)) {
     throw std::invalid_argument(
