@@ -150,6 +150,9 @@ void CheckFrontend(const v1::FrontendConfig& f, Checker* c) {
   if (f.timestamp() == v1::FrontendConfig::TIMESTAMP_UNSPECIFIED) {
     c->Fail("frontend.timestamp", "must be WINDOW_CENTER or LAST_PACKET");
   }
+  if (f.fft2d_peak() == v1::FrontendConfig::FFT2D_PEAK_UNSPECIFIED) {
+    c->Fail("frontend.fft2d_peak", "must be STRONGEST or EARLIEST_STRONG");
+  }
   c->Positive("frontend.window_s", f.window_s());
   c->AtLeast("frontend.min_window_packets", f.min_window_packets(), 1);
   c->AtLeast("frontend.max_window_packets", f.max_window_packets(),

@@ -145,6 +145,7 @@ TEST(ConfigTest, RangeChecksNameTheField) {
       {"estimator { num_threads: 0 }", "estimator.num_threads"},
       {"estimator { loss: LOSS_UNSPECIFIED }", "estimator.loss"},
       {"frontend { window_s: -1 }", "frontend.window_s"},
+      {"frontend { fft2d_peak: FFT2D_PEAK_UNSPECIFIED }", "frontend.fft2d_peak"},
       {"frontend { min_window_packets: 10 max_window_packets: 5 }", "frontend.max_window_packets"},
       {"array { layout: CUSTOM antenna_xy: [0, 0, 1] }", "array.antenna_xy"},
       {"array { layout: LINEAR num_antennas: 1 }", "array.num_antennas"},
