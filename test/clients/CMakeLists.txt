@@ -14,7 +14,7 @@ set(VIWID_CLIENT_TESTS
 add_executable(viwid_clients_test ${VIWID_CLIENT_TESTS})
 target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP
   GTest::gtest_main viwid_warnings)
-gtest_discover_tests(viwid_clients_test DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(viwid_clients_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30)
 
 # Against the real daemon (process on ipc endpoints in a temporary directory):
 # run vs daemon equivalence through the tool's own replay command.
@@ -22,7 +22,8 @@ add_executable(viwid_clients_daemon_test run_vs_daemon_test.cc)
 target_link_libraries(viwid_clients_daemon_test PRIVATE viwid_tool_core viwid_client
   viwid_daemon_test_harness GTest::gtest_main viwid_warnings)
 target_include_directories(viwid_clients_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/test/daemon)
-gtest_discover_tests(viwid_clients_daemon_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(viwid_clients_daemon_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 120)
 
 # The Python client against a real viwidd (Debian's /usr/bin/python3: the
 # python3 on PATH may lack python3-zmq and python3-protobuf).

@@ -13,4 +13,4 @@ add_executable(viwid_csi_tests
   single_path_test.cc
   subcarriers_test.cc)
 target_link_libraries(viwid_csi_tests PRIVATE viwid_csi viwid_channel_sim GTest::gtest_main viwid_warnings)
-gtest_discover_tests(viwid_csi_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(viwid_csi_tests TEST_PREFIX "csi." DISCOVERY_TIMEOUT 60)
