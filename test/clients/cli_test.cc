@@ -39,14 +39,13 @@ TEST(Cli, WrongUsageExitsWithTwoAndErrorsWithOne) {
 TEST(Cli, NumbersOutOfRangeAreUsageErrorsNotWrappedOrSaturated) {
   const std::string d = ::testing::TempDir();
   // 2^32 + 1 APs once became 1 AP through the cast to int; 2^64 saturated.
-  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--aps",
-                   "4294967297"}),
-            2);
+  EXPECT_EQ(
+      Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--aps", "4294967297"}),
+      2);
   EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--seed",
                    "18446744073709551617"}),
             2);
-  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--drift",
-                   "-1"}),
+  EXPECT_EQ(Viwid({"simulate", "--output", d + "/x.viwidrec", "--duration", "5", "--drift", "-1"}),
             2);
   EXPECT_EQ(Viwid({"import", "--odometry", d + "/o.tum", "--output", d + "/x.viwidrec",
                    "--csi-channel", "4294967332"}),

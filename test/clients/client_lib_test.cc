@@ -73,9 +73,12 @@ TEST(Subscriber, ReturnsOnlyWellFormedMessagesOfExactlyTheSubscribedTopics) {
   const std::string ep = Endpoint("pub");
   Publishing pub(ep, [](zmq::socket_t& s, int i) {
     s.send(zmq::buffer(std::string("pose")), zmq::send_flags::none);  // one frame only
-    SendFrames(s, "pose", std::string("\x0a\x05" "ab", 4));  // a field cut short
-    SendFrames(s, "poses", PoseBytes(7));   // shares the prefix "pose"
-    SendFrames(s, "status", "");            // not subscribed at all
+    SendFrames(s, "pose",
+               std::string("\x0a\x05"
+                           "ab",
+                           4));            // a field cut short
+    SendFrames(s, "poses", PoseBytes(7));  // shares the prefix "pose"
+    SendFrames(s, "status", "");           // not subscribed at all
     SendFrames(s, "pose", PoseBytes(1000 + i));
   });
   Subscriber sub(ep, {kTopicPose});
@@ -155,7 +158,11 @@ TEST(ControlClient, AGarbledReplyIsAnErrorAndARefusalCarriesItsReason) {
   Server server(
       ep,
       [](const v1::Request& q) -> std::string {
-        if (q.has_status()) return std::string("\x0a\x05" "ab", 4);  // a field cut short
+        if (q.has_status())
+          return std::string(
+              "\x0a\x05"
+              "ab",
+              4);  // a field cut short
         v1::Reply r;
         r.set_request_id(q.request_id());
         r.set_ok(false);

@@ -40,7 +40,9 @@ class Subscriber::Impl {
  public:
   Impl(const std::string& endpoint, const std::vector<std::string>& topics,
        const SubscriberOptions& options)
-      : context_(1), socket_(context_, zmq::socket_type::sub), topics_(topics.begin(), topics.end()) {
+      : context_(1),
+        socket_(context_, zmq::socket_type::sub),
+        topics_(topics.begin(), topics.end()) {
     detail::ConfigureSocket(socket_, options.socket);
     socket_.set(zmq::sockopt::rcvhwm, options.receive_hwm);
     for (const std::string& t : topics) socket_.set(zmq::sockopt::subscribe, t);

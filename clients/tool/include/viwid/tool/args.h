@@ -38,7 +38,7 @@ class ArgParser {
   std::string Get(const std::string& name) const;  // value or default
   std::vector<std::string> GetAll(const std::string& name) const;
   double GetDouble(const std::string& name) const;  // UsageError if not a number
-  int64_t GetInt(const std::string& name) const;  // UsageError if not an int64
+  int64_t GetInt(const std::string& name) const;    // UsageError if not an int64
   // The same within [min, max] (UsageError outside), for values kept as int.
   int GetInt(const std::string& name, int min, int max) const;
   bool GetFlag(const std::string& name) const { return Has(name); }
