@@ -2,9 +2,12 @@
 // files against hand-computed values.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "tool_runner.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/text.h"
+#include "viwid/tool/tum.h"
 
 namespace viwid::tool {
 namespace {
@@ -55,6 +58,21 @@ TEST(Cli, NumbersOutOfRangeAreUsageErrorsNotWrappedOrSaturated) {
   EXPECT_EQ(Viwid({"eval", "--groundtruth", d + "/gt.tum", "--estimate", d + "/gt.tum",
                    "--rpe-delta", "1e300"}),
             2);
+}
+
+TEST(Cli, RunOnADamagedRecordingKeepsWhatCameBeforeAndExitsWithOne) {
+  const std::string d = ::testing::TempDir() + "/viwid_cli_run_damaged";
+  ASSERT_EQ(std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str()), 0);
+  ASSERT_EQ(Viwid({"simulate", "--output", d + "/r.viwidrec", "--duration", "10"}), 0);
+  std::string bytes = ReadFileText(d + "/r.viwidrec");
+  bytes.resize(bytes.size() * 2 / 3);  // cut inside a record, as a killed writer leaves it
+  WriteFileText(d + "/cut.viwidrec", bytes);
+  EXPECT_EQ(Viwid({"run", d + "/cut.viwidrec", "--output", d + "/est.tum"}), 1);
+  const Trajectory est = ReadTum(d + "/est.tum");
+  const Trajectory odo = ReadTum(d + "/r.odometry.tum");
+  // About two thirds of the odometry came before the cut, one pose each.
+  EXPECT_GT(est.size(), odo.size() / 2);
+  EXPECT_LT(est.size(), odo.size());
 }
 
 TEST(Cli, EvalFromFilesWithTheOdometryBaselineAndApsInJson) {

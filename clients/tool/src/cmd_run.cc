@@ -60,6 +60,12 @@ int CmdRun(int argc, char** argv) {
   for (const auto& [k, v] : r.rejected) {
     std::printf("  rejected %s: %llu\n", k.c_str(), static_cast<unsigned long long>(v));
   }
+  if (!r.recording_error.empty()) {
+    std::fflush(stdout);
+    std::cerr << "viwid run: warning: " << r.recording_error
+              << " — the outputs cover what came before it\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -79,7 +79,8 @@ OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig
     take(out);
     if (progress && (r.inputs & 1023) == 0) progress(reader.offset(), progress_arg);
   }
-  if (!reader.error().ok()) throw std::runtime_error(reader.error().message);
+  // Like replay: the messages before damage still count (and are flushed).
+  if (!reader.error().ok()) r.recording_error = reader.error().message;
   out.Clear();
   pipeline->Flush(&out);
   take(out);

@@ -24,12 +24,17 @@ struct OfflineRunResult {
   uint64_t solves = 0;
   double wall_s = 0.0;
   std::map<std::string, uint64_t> rejected;  // "<kind>/<reason>", as the daemon counts
+  // Damage that ended the recording early ("" if it was read to its end);
+  // everything above covers the messages before it, as replay would send.
+  std::string recording_error;
 };
 
 // Runs `recording` with `config` (the daemon's configuration). `map_file`, if
 // not empty, is an AP map file (save_map format) loaded first, as the daemon
 // loads its checkpoint. progress(done_bytes) is called now and then.
-// Throws std::runtime_error on an unusable config, recording or map file.
+// Throws std::runtime_error on an unusable config or map file, or a
+// recording that cannot be opened; damage later in the recording ends the
+// run early and is reported in recording_error.
 OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig& config,
                             const std::string& map_file = "",
                             void (*progress)(uint64_t, void*) = nullptr,
