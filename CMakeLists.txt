@@ -17,6 +17,10 @@ option(VIWID_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VIWID_BUILD_BENCHMARKS "Build the benchmark targets (not run by ctest)" ON)
 
 include(GNUInstallDirs)
+# Install components: runtime (binaries, unit, configuration, docs; the default
+# for install() rules that name none), dev (client library, headers, CMake
+# package config), python (the Python client).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -48,6 +52,9 @@ add_subdirectory(csi_frontend)
 add_subdirectory(estimator)
 add_subdirectory(clients)
 add_subdirectory(daemon)
+# The systemd unit, default configuration and docs; the Debian package.
+include(deploy/install.cmake)
+include(deploy/cpack.cmake)
 if(VIWID_BUILD_TESTS)
   add_subdirectory(test)
 endif()

@@ -1,0 +1,226 @@
+// viwidd inside the unit's sandbox, checked without systemd: the daemon runs
+// as ExecStart= runs it, under strace, through a realistic session (start,
+// a simulated run with raw CSI replayed as fast as it takes it, status, a map
+// save, SIGTERM), and every system call, socket family, memory mapping and
+// path it touched is held against what deploy/viwidd.service allows:
+// SystemCallFilter=, RestrictAddressFamilies=, MemoryDenyWriteExecute=,
+// ProtectSystem=strict (writes only in the state and runtime directories),
+// ProtectHome=, ProcSubset=pid and PrivateDevices=. A hardening line that
+// would kill or break the daemon on a real system fails here first.
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "deploy_util.h"
+#include "notify_socket.h"
+#include "strace_log.h"
+
+namespace viwid::deploy_test {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+bool HasPrefix(const std::string& s, const std::string& prefix) {
+  return s.compare(0, prefix.size(), prefix) == 0;
+}
+
+bool Under(const std::string& path, const std::string& dir) {
+  return path == dir || HasPrefix(path, dir + "/");
+}
+
+std::vector<std::string> UnitValues(const std::string& key) {
+  std::vector<std::string> values;
+  for (const auto& [k, v] : UnitSettings(SourceUnit())) {
+    if (k == key) values.push_back(v);
+  }
+  return values;
+}
+
+// /proc entries ProcSubset=pid keeps: the process directories.
+bool ProcessEntry(const std::string& path) {
+  static const std::regex pid_dir(R"(^/proc/(self|thread-self|[0-9]+)(/.*)?$)");
+  return std::regex_match(path, pid_dir);
+}
+
+// Reads the sandbox hides but whose failure the reader handles: glibc's malloc
+// reads overcommit_memory once to decide whether it may shrink arenas in
+// place, and without it takes the behaviour of the default setting.
+bool HarmlessProbe(const PathAccess& a) {
+  return !a.write && a.path == "/proc/sys/vm/overcommit_memory";
+}
+
+// What PrivateDevices= leaves in its /dev.
+bool PrivateDevice(const std::string& path) {
+  static const std::set<std::string> nodes = {"/dev/null", "/dev/zero",    "/dev/full",
+                                              "/dev/random", "/dev/urandom", "/dev/tty",
+                                              "/dev/ptmx", "/dev", "/dev/stdin",
+                                              "/dev/stdout", "/dev/stderr", "/dev/fd"};
+  return nodes.count(path) > 0 || HasPrefix(path, "/dev/pts/") || HasPrefix(path, "/dev/shm/") ||
+         HasPrefix(path, "/dev/mqueue/") || HasPrefix(path, "/dev/fd/");
+}
+
+class Sandbox : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_FALSE(BuildPaths::Strace().empty())
+        << "strace is needed (deploy/install-deps.sh installs it)";
+    ASSERT_FALSE(BuildPaths::SystemdAnalyze().empty())
+        << "systemd-analyze is needed (package systemd; deploy/install-deps.sh)";
+    ASSERT_FALSE(dir_.path().empty());
+    run_ = dir_.path() + "/run";
+    state_ = dir_.path() + "/state";
+    ASSERT_EQ(mkdir(run_.c_str(), 0750), 0);
+    ASSERT_EQ(mkdir(state_.c_str(), 0700), 0);
+  }
+
+  // Runs the session; returns the parsed trace.
+  StraceLog TraceSession() {
+    const std::string rec = dir_.path() + "/office.viwidrec";
+    const CommandResult sim = RunCommand({BuildPaths::ViwidTool(), "simulate", "--output", rec,
+                                          "--duration", "30", "--csi", "--seed", "3"},
+                                         seconds(120));
+    EXPECT_EQ(sim.exit_status, 0) << sim.output;
+
+    NotifySocket ns(dir_.path() + "/notify");
+    EXPECT_TRUE(ns.ok());
+    std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512",
+                                     "-o", trace_path(), "--"};
+    for (const std::string& a : ExecStartArgv(SourceUnit())) argv.push_back(a);
+    // The environment systemd gives the service (HOME of the postinst's user).
+    Child tracer(argv,
+                 {{"NOTIFY_SOCKET", ns.path()},
+                  {"WATCHDOG_USEC", "1000000"},
+                  {"-WATCHDOG_PID", ""},
+                  {"RUNTIME_DIRECTORY", run_},
+                  {"STATE_DIRECTORY", state_},
+                  {"HOME", "/nonexistent"}},
+                 dir_.path() + "/viwidd.log");
+    EXPECT_TRUE(tracer.started());
+    const bool ready =
+        ns.ReadUntil([](const Notification& n) { return n.Has("READY=1"); }, seconds(60));
+    EXPECT_TRUE(ready) << ReadFile(dir_.path() + "/viwidd.log");
+    if (ready) {
+      const CommandResult replay = RunCommand(
+          {BuildPaths::ViwidTool(), "replay", rec, "--fast", "--runtime-dir", run_}, seconds(120));
+      EXPECT_EQ(replay.exit_status, 0) << replay.output;
+      const CommandResult status =
+          RunCommand({BuildPaths::ViwidTool(), "status", "--runtime-dir", run_});
+      EXPECT_EQ(status.exit_status, 0) << status.output;
+      EXPECT_NE(status.output.find("received: csi"), std::string::npos) << status.output;
+      const CommandResult save =
+          RunCommand({BuildPaths::ViwidTool(), "map", "save", "--runtime-dir", run_});
+      EXPECT_EQ(save.exit_status, 0) << save.output;
+    }
+    // SIGTERM to viwidd itself (the trace's first pid), as systemd stops it.
+    StraceLog early = ParseStrace(ReadFile(trace_path()));
+    EXPECT_GT(early.first_pid, 0);
+    if (early.first_pid > 0) kill(early.first_pid, SIGTERM);
+    EXPECT_EQ(tracer.Wait(seconds(60)), std::optional<int>(0))
+        << ReadFile(dir_.path() + "/viwidd.log");
+    EXPECT_TRUE(Exists(state_ + "/ap_map.bin"));
+    return ParseStrace(ReadFile(trace_path()));
+  }
+
+  std::string trace_path() const { return dir_.path() + "/trace"; }
+
+  TempDir dir_{"sandbox"};
+  std::string run_, state_;
+};
+
+TEST_F(Sandbox, EverythingTheDaemonDoesIsAllowedByTheUnit) {
+  const StraceLog log = TraceSession();
+  ASSERT_FALSE(log.syscalls.empty());
+
+  // SystemCallFilter=: every call made is in the allowed set.
+  const CommandResult groups_out =
+      RunCommand({BuildPaths::SystemdAnalyze(), "syscall-filter", "--no-pager"});
+  ASSERT_EQ(groups_out.exit_status, 0) << groups_out.output;
+  const auto groups = ParseSyscallGroups(groups_out.output);
+  ASSERT_GT(groups.count("@system-service"), 0u);
+  const std::vector<std::string> filter = UnitValues("SystemCallFilter");
+  ASSERT_FALSE(filter.empty());
+  const std::set<std::string> allowed = AllowedSyscalls(filter, groups);
+  for (const std::string& s : log.syscalls) {
+    EXPECT_EQ(allowed.count(s), 1u) << "viwidd calls " << s << ", which SystemCallFilter= denies";
+  }
+
+  // RestrictAddressFamilies=.
+  std::set<std::string> families;
+  for (const std::string& v : UnitValues("RestrictAddressFamilies")) {
+    std::stringstream words(v);
+    std::string w;
+    while (words >> w) families.insert(w);
+  }
+  for (const std::string& f : log.socket_families) {
+    EXPECT_EQ(families.count(f), 1u) << "viwidd opens an " << f << " socket";
+  }
+  EXPECT_EQ(log.socket_families.count("AF_UNIX"), 1u) << "the ipc sockets were never opened?";
+
+  // MemoryDenyWriteExecute=.
+  for (const std::string& call : log.executable_memory) ADD_FAILURE() << "W+X memory: " << call;
+
+  // ProtectSystem=strict: writes only below StateDirectory= and
+  // RuntimeDirectory= (and /proc of its own threads: thread names); relative
+  // paths would resolve against WorkingDirectory=/, which is read-only.
+  // ProtectHome=, ProcSubset=pid, PrivateDevices=: nothing read there.
+  size_t writes_in_state = 0;
+  for (const PathAccess& a : log.paths) {
+    const std::string what = a.syscall + " " + a.path;
+    if (a.write) {
+      const bool ok = Under(a.path, run_) || Under(a.path, state_) || ProcessEntry(a.path) ||
+                      a.path == "/dev/null";
+      EXPECT_TRUE(ok) << "write outside the state/runtime directories: " << what;
+      writes_in_state += Under(a.path, state_);
+    }
+    EXPECT_EQ(a.path[0], '/') << "relative path: " << what;
+    for (const char* hidden : {"/home", "/root", "/run/user"}) {
+      EXPECT_FALSE(Under(a.path, hidden)) << "ProtectHome= hides " << what;
+    }
+    if (Under(a.path, "/proc") && !HarmlessProbe(a)) {
+      EXPECT_TRUE(ProcessEntry(a.path)) << "ProcSubset=pid hides " << what;
+    }
+    if (Under(a.path, "/dev")) {
+      EXPECT_TRUE(PrivateDevice(a.path)) << "PrivateDevices= hides " << what;
+    }
+  }
+  EXPECT_GT(writes_in_state, 0u) << "the checkpoint was never written?";
+}
+
+TEST(SandboxChecks, CatchWhatTheUnitWouldRefuse) {
+  // The checks above can fail: a made-up trace with one of each violation.
+  const std::string trace =
+      "100 execve(\"/usr/bin/viwidd\", [\"viwidd\"], 0x7ffd /* 3 vars */) = 0\n"
+      "100 socket(AF_NETLINK, SOCK_RAW|SOCK_CLOEXEC, NETLINK_ROUTE) = 3<NETLINK:[1]>\n"
+      "100 mprotect(0x7f0000000000, 4096, PROT_READ|PROT_EXEC) = 0\n"
+      "101 openat(3</var/lib/viwid>, \"ap_map.bin\", O_WRONLY|O_CREAT|O_TRUNC, 0600) = 4\n"
+      "101 openat(AT_FDCWD, \"/proc/meminfo\", O_RDONLY) = 5</proc/meminfo>\n"
+      "101 mount(\"x\", \"/y\", NULL, 0, NULL) = -1 EPERM (Operation not permitted)\n";
+  const StraceLog log = ParseStrace(trace);
+  EXPECT_EQ(log.first_pid, 100);
+  EXPECT_EQ(log.socket_families, std::set<std::string>{"AF_NETLINK"});
+  EXPECT_EQ(log.executable_memory.size(), 1u);
+  ASSERT_EQ(log.paths.size(), 3u);
+  EXPECT_EQ(log.paths[1].path, "/var/lib/viwid/ap_map.bin");
+  EXPECT_TRUE(log.paths[1].write);
+  EXPECT_FALSE(log.paths[2].write);
+  EXPECT_FALSE(ProcessEntry(log.paths[2].path));
+
+  const std::map<std::string, std::vector<std::string>> groups = {
+      {"@default", {"execve", "exit_group"}},
+      {"@system-service", {"@default", "openat", "socket", "mount"}},
+      {"@mount", {"mount"}}};
+  const std::set<std::string> allowed = AllowedSyscalls({"@system-service", "~@mount"}, groups);
+  EXPECT_EQ(allowed.count("mount"), 0u);
+  EXPECT_EQ(allowed.count("openat"), 1u);
+  EXPECT_EQ(allowed.count("execve"), 1u);
+}
+
+}  // namespace
+}  // namespace viwid::deploy_test
