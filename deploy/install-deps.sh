@@ -27,6 +27,10 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # clients/python and the plots of the evaluation tools.
   python3 python3-zmq python3-protobuf python3-numpy python3-matplotlib
+  # test/deploy/: systemd-analyze (verify, security), strace (the sandbox
+  # check); cpack -G DEB: dpkg-dev (dpkg-shlibdeps) and file (finds the ELF
+  # files); the package's postinst: adduser.
+  systemd strace dpkg-dev file adduser
 )
 
 missing_packages() {
