@@ -40,10 +40,17 @@ std::optional<Eigen::Vector3d> RssiPeakTracker::Update(int64_t t_ns, double rssi
 
 namespace {
 
-double RayResidual(const Ray2& ray, const Eigen::Vector2d& p, double* range) {
+// Residual of a ray against a point; *informative is false for an ambiguous
+// ray that would see the point near end-fire.
+double RayResidual(const Ray2& ray, const Eigen::Vector2d& p, double* range,
+                   bool* informative = nullptr, double endfire_limit = M_PI) {
   const Eigen::Vector2d d = p - ray.origin;
   *range = d.norm();
   const double h = std::atan2(d.y(), d.x());
+  if (informative != nullptr) {
+    *informative = !ray.ambiguous ||
+                   std::abs(std::asin(std::sin(h - ray.array_yaw_rad))) <= endfire_limit;
+  }
   const double r1 = WrapAngle(h - ray.azimuth_rad);
   if (!ray.ambiguous) return r1;
   const double r2 = WrapAngle(h - ray.mirror_azimuth_rad);
@@ -81,6 +88,22 @@ Eigen::Matrix2d RayInformation(const Eigen::Vector2d& point,
   return info;
 }
 
+double ScoreRays(const std::vector<Ray2>& rays, const Eigen::Vector2d& p,
+                 const TriangulationOptions& o) {
+  double score = 0.0;
+  for (const Ray2& r : rays) {
+    double range = 0.0;
+    bool informative = true;
+    const double e = RayResidual(r, p, &range, &informative, o.endfire_limit_rad);
+    // An uninformative ray costs half an outlier: a candidate that hides in
+    // the linear arrays' blind cones does not win by it.
+    score += range < o.min_range_m ? 1.0
+             : !informative        ? 0.5
+                                   : std::min(e * e / (o.inlier_rad * o.inlier_rad), 1.0);
+  }
+  return score;
+}
+
 std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays,
                                                    const TriangulationOptions& o) {
   const int n = static_cast<int>(rays.size());
@@ -107,12 +130,7 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
     const double u = (da.x() * rhs.y() - da.y() * rhs.x()) / det;
     if (s < o.min_range_m || u < o.min_range_m || s > o.max_range_m || u > o.max_range_m) continue;
     const Eigen::Vector2d p = a.origin + s * da;
-    double score = 0.0;
-    for (const Ray2& r : rays) {
-      double range = 0.0;
-      const double e = RayResidual(r, p, &range);
-      score += range < o.min_range_m ? 1.0 : std::min(e * e / (o.inlier_rad * o.inlier_rad), 1.0);
-    }
+    const double score = ScoreRays(rays, p, o);
     if (score < best_score) {
       best_score = score;
       best = p;
@@ -129,8 +147,9 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     for (const Ray2& r : rays) {
       double range = 0.0;
-      const double e = RayResidual(r, p, &range);
-      if (range < o.min_range_m || std::abs(e) > 2.0 * o.inlier_rad) continue;
+      bool informative = true;
+      const double e = RayResidual(r, p, &range, &informative, o.endfire_limit_rad);
+      if (!informative || range < o.min_range_m || std::abs(e) > 2.0 * o.inlier_rad) continue;
       const Eigen::Vector2d d = p - r.origin;
       const Eigen::Vector2d J = Eigen::Vector2d(-d.y(), d.x()) / d.squaredNorm();
       const double w = 1.0 / (1.0 + e * e / c2);
@@ -150,9 +169,13 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
   std::vector<double> ranges;
   std::vector<int64_t> blocks;
   const int64_t block_ns = std::max<int64_t>(1, static_cast<int64_t>(o.block_s * 1e9));
+  int informative_rays = 0;
   for (const Ray2& r : rays) {
     double range = 0.0;
-    const double e = RayResidual(r, p, &range);
+    bool informative = true;
+    const double e = RayResidual(r, p, &range, &informative, o.endfire_limit_rad);
+    if (!informative) continue;
+    ++informative_rays;
     if (range >= o.min_range_m && std::abs(e) <= o.inlier_rad) {
       inlier_origins.push_back(r.origin);
       ranges.push_back(range);
@@ -160,7 +183,10 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
     }
   }
   res.inliers = static_cast<int>(inlier_origins.size());
-  if (res.inliers < o.min_inliers || res.inliers < o.min_inlier_fraction * n) return std::nullopt;
+  if (res.inliers < o.min_inliers || res.inliers < o.min_inlier_fraction * informative_rays ||
+      informative_rays < o.min_inlier_fraction * n) {
+    return std::nullopt;
+  }
   std::sort(blocks.begin(), blocks.end());
   const int distinct = static_cast<int>(std::unique(blocks.begin(), blocks.end()) - blocks.begin());
   if (distinct < o.min_time_blocks) return std::nullopt;

@@ -40,39 +40,80 @@ void Smoother::InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior
   ap_cov_valid_ = false;
 }
 
-void Smoother::TryInitializeAps() {
-  if (options_.ap_init != ApInitMethod::kTriangulation) return;
-  for (ApTrack& ap : aps_) {
-    if (ap.state != ApState::kBuffering) continue;
-    std::vector<Ray2> rays;
-    auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
-      Ray2 r;
-      r.t_ns = t_ns;
-      r.origin = wa.translation().head<2>();
-      const double yaw = Yaw(wa.linear());
-      r.azimuth_rad = WrapAngle(yaw + z);
-      r.mirror_azimuth_rad = WrapAngle(yaw + M_PI - z);
-      r.ambiguous = ambiguous;
-      rays.push_back(r);
-    };
-    for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
-    for (const Keyframe& kf : keyframes_) {
-      for (const RawBearing* b : Representatives(kf, ap.index)) {
-        add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
-      }
+std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
+  std::vector<Ray2> rays;
+  auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
+    if (EndfireFactor(z, ambiguous) > 2.0) return;  // near end-fire: no use for a first guess
+    Ray2 r;
+    r.t_ns = t_ns;
+    r.origin = wa.translation().head<2>();
+    const double yaw = Yaw(wa.linear());
+    r.azimuth_rad = WrapAngle(yaw + z - ap.bias);
+    r.mirror_azimuth_rad = WrapAngle(yaw + M_PI - (z - ap.bias));
+    r.array_yaw_rad = yaw;
+    r.ambiguous = ambiguous;
+    rays.push_back(r);
+  };
+  for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
+  for (const Keyframe& kf : keyframes_) {
+    for (const RawBearing* b : Representatives(kf, ap.index)) {
+      add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
     }
+  }
+  return rays;
+}
+
+void Smoother::RemoveApFromPrior(const ApTrack& ap) {
+  const BlockKey ap_key{BlockKind::kAp, ap.index};
+  const BlockKey bias_key{BlockKind::kBias, ap.index};
+  if (prior_.Find(ap_key) < 0 && prior_.Find(bias_key) < 0) return;
+  std::vector<BlockRef> blocks;
+  for (const BlockKey& key : prior_.keys) {
+    if (key.kind == BlockKind::kPose) {
+      auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+                             [&](const Keyframe& k) { return k.id == key.id; });
+      blocks.push_back({key, BlockType::kPose, 7, it->x.data()});
+    } else if (key.kind == BlockKind::kAp) {
+      blocks.push_back({key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()});
+    } else {
+      blocks.push_back({key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias});
+    }
+  }
+  std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(prior_));
+  if (!cost) return;
+  MarginalizationResult res = Marginalize({{cost.get(), nullptr, blocks}}, {ap_key, bias_key});
+  if (res.ok) prior_ = std::move(res.prior);
+}
+
+void Smoother::TryInitializeAps() {
+  const int64_t now = keyframes_.back().t_ns;
+  for (ApTrack& ap : aps_) {
+    const bool initialize = ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kTriangulation;
+    const bool recheck = ap.state == ApState::kActive && !ap.mature && !ap.map_prior &&
+                         tuning_.maturity_sigma_m > 0.0;
+    if (!initialize && !recheck) continue;
+    const std::vector<Ray2> rays = CollectRays(ap);
     if (static_cast<int>(rays.size()) < tuning_.triangulation.min_rays) continue;
     TriangulationOptions topt = tuning_.triangulation;
     topt.sigma_rad = options_.bearing_sigma_rad;
     topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
     const std::optional<TriangulationResult> res = TriangulateRays(rays, topt);
-    const int64_t now = keyframes_.back().t_ns;
     if (!res) {
       // The rays no longer support the candidate: it was a ghost.
       if (ap.candidate && now - ap.candidate_ns > static_cast<int64_t>(2e9 * tuning_.triangulation_confirm_s)) {
         ap.candidate.reset();
       }
       continue;
+    }
+    if (recheck) {
+      // Only a clearly better, distant position is worth a jump.
+      const Eigen::Vector2d current(ap.x[0], ap.x[1]);
+      if ((res->position - current).norm() < tuning_.relocate_distance_m ||
+          ScoreRays(rays, res->position, topt) >
+              tuning_.relocate_score_ratio * ScoreRays(rays, current, topt)) {
+        ap.candidate.reset();
+        continue;
+      }
     }
     if (!ap.candidate) {
       ap.candidate = res->position;
@@ -86,6 +127,10 @@ void Smoother::TryInitializeAps() {
       continue;
     }
     ap.candidate.reset();
+    if (recheck) {
+      RemoveApFromPrior(ap);
+      ++stats_.aps_relocated;
+    }
     InitializeAp(&ap, res->position, -1.0, now);
   }
 }

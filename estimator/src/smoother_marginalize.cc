@@ -95,7 +95,7 @@ void Smoother::MarginalizeOldest() {
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
   const size_t first_bearing = factors.size();
 
-  const bool with_bias = tuning_.bias_prior_sigma_rad > 0.0;
+  const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
   std::vector<MarginalizedBearing> log;
   for (ApTrack& ap : aps_) {
     for (const RawBearing* b : Representatives(k0, ap.index)) {
@@ -108,12 +108,13 @@ void Smoother::MarginalizeOldest() {
       if (ap.state == ApState::kActive && ap.mature) {
         if (range < 0.2) continue;
         const double r = BearingResidual(wa, x, b->azimuth_rad - ap.bias, b->ambiguous);
-        entry.whitened_residual = r / BearingSigma(*b);
+        const double sigma = BearingSigma(*b, wa, ap);
+        entry.whitened_residual = r / sigma;
         if (std::abs(entry.whitened_residual) > tuning_.prior_inlier_sigmas) {
           log.push_back(entry);  // outlier: dropped, weight 0
           continue;
         }
-        BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b), b->ambiguous};
+        BearingConstants c{b->k_T_array, b->azimuth_rad, sigma, b->ambiguous};
         if (with_bias) {
           add(BearingFactor::CreateWithBias(c), loss_.get(), {pose_ref(k0), ap_ref(ap), bias_ref(ap)});
         } else {
@@ -127,7 +128,7 @@ void Smoother::MarginalizeOldest() {
         ray.world_T_array = wa;
         ray.azimuth_rad = b->azimuth_rad;
         const double rho = ap.state == ApState::kActive ? std::max(range, 1.0) : 3.0;
-        ray.sigma_rad = std::sqrt(std::pow(BearingSigma(*b), 2) +
+        ray.sigma_rad = std::sqrt(std::pow(BearingSigma(*b, wa, ap), 2) +
                                   std::pow(tuning_.fixed_ray_yaw_sigma_rad, 2) +
                                   std::pow(tuning_.fixed_ray_position_sigma_m / rho, 2));
         ray.ambiguous = b->ambiguous;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <ceres/normal_prior.h>
@@ -22,7 +23,25 @@ Eigen::Isometry3d Smoother::WorldTArray(const Keyframe& kf, const RawBearing& b)
   return ToIsometry(kf.x) * b.k_T_array;
 }
 
-double Smoother::BearingSigma(const RawBearing& b) const { return b.sigma_rad; }
+double Smoother::EndfireFactor(double azimuth_rad, bool ambiguous) const {
+  if (!ambiguous) return 1.0;
+  // Angle from broadside of the front-folded direction.
+  const double a = std::abs(std::asin(std::clamp(std::sin(azimuth_rad), -1.0, 1.0)));
+  if (a <= tuning_.endfire_start_rad) return 1.0;
+  const double x = (a - tuning_.endfire_start_rad) / (0.5 * M_PI - tuning_.endfire_start_rad);
+  return 1.0 + tuning_.endfire_gain * x * x;
+}
+
+double Smoother::BearingSigma(const RawBearing& b, const Eigen::Isometry3d& world_T_array,
+                              const ApTrack& ap) const {
+  if (!b.ambiguous) return b.sigma_rad;
+  double f = EndfireFactor(b.azimuth_rad, true);
+  if (ap.state == ApState::kActive) {
+    const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
+    f = std::max(f, EndfireFactor(PredictBearing(world_T_array, x), true));
+  }
+  return b.sigma_rad * f;
+}
 
 std::vector<const RawBearing*> Smoother::Representatives(const Keyframe& kf, int ap) const {
   std::vector<const RawBearing*> all;
@@ -52,7 +71,7 @@ void Smoother::BuildProblem(ceres::Problem* problem, bool for_covariance) {
     problem->AddResidualBlock(OdometryFactor::Create(kf.prev_T_this, kf.sqrt_info), nullptr,
                               keyframes_[i - 1].x.data(), kf.x.data());
   }
-  const bool with_bias = tuning_.bias_prior_sigma_rad > 0.0;
+  const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
   for (ApTrack& ap : aps_) {
     if (ap.state != ApState::kActive) continue;
     problem->AddParameterBlock(ap.x.data(), 3);
@@ -78,7 +97,7 @@ void Smoother::BuildProblem(ceres::Problem* problem, bool for_covariance) {
     if (with_bias) {
       problem->AddParameterBlock(&ap.bias, 1);
       ceres::Matrix A(1, 1);
-      A(0, 0) = 1.0 / tuning_.bias_prior_sigma_rad;
+      A(0, 0) = 1.0 / options_.ap_bias_sigma_rad;
       ceres::Vector b(1);
       b(0) = 0.0;
       problem->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, &ap.bias);
@@ -98,7 +117,7 @@ void Smoother::BuildProblem(ceres::Problem* problem, bool for_covariance) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = WorldTArray(kf, *b);
         if ((Eigen::Vector2d(ap.x[0], ap.x[1]) - wa.translation().head<2>()).norm() < 0.2) continue;
-        BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b), b->ambiguous};
+        BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b, wa, ap), b->ambiguous};
         if (with_bias) {
           problem->AddResidualBlock(BearingFactor::CreateWithBias(c), loss_.get(), kf.x.data(),
                                     ap.x.data(), &ap.bias);
@@ -184,18 +203,52 @@ void Smoother::Solve(int max_iterations) {
 }
 
 void Smoother::UpdateMaturity() {
-  const double s = options_.bearing_sigma_rad * tuning_.ray_sigma_inflation;
+  // Per AP: its rays (fixed ones and the window's representatives) at the
+  // current estimate. The inliers (|r| ≤ 2σ) give the horizontal information
+  // (σ inflated for the remaining correlation); the inlier share says whether
+  // the estimate explains its own data. Mature = consistent, precise enough,
+  // old enough. A mature AP whose data stop agreeing with it is demoted (no
+  // gating against it, its marginalized bearings become fixed rays again).
   for (ApTrack& ap : aps_) {
     if (ap.state != ApState::kActive) continue;
-    const Eigen::Vector2d p(ap.x[0], ap.x[1]);
+    const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
     std::vector<Eigen::Vector2d> origins;
-    for (const FixedRay& r : ap.fixed_rays) origins.push_back(r.world_T_array.translation().head<2>());
+    std::vector<double> sigmas;
+    int total = 0;
+    auto consider = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, double sigma) {
+      ++total;
+      const double r = BearingResidual(wa, x, z - ap.bias, ambiguous);
+      if (std::abs(r) > 2.0 * sigma) return;
+      origins.push_back(wa.translation().head<2>());
+      sigmas.push_back(sigma * tuning_.ray_sigma_inflation);
+    };
+    for (const FixedRay& r : ap.fixed_rays) consider(r.world_T_array, r.azimuth_rad, r.ambiguous, r.sigma_rad);
     for (const Keyframe& kf : keyframes_) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
-        origins.push_back(WorldTArray(kf, *b).translation().head<2>());
+        const Eigen::Isometry3d wa = WorldTArray(kf, *b);
+        consider(wa, b->azimuth_rad, b->ambiguous, BearingSigma(*b, wa, ap));
       }
     }
-    const Eigen::Matrix2d info = RayInformation(p, origins, std::vector<double>(origins.size(), s));
+    // Divergence guard: an estimate far from every ray origin (an AP seen
+    // from one side only can run away along its rays) starts over.
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const FixedRay& r : ap.fixed_rays) {
+      nearest = std::min(nearest, (r.world_T_array.translation() - x).head<2>().norm());
+    }
+    for (const Keyframe& kf : keyframes_) {
+      nearest = std::min(nearest, (ToIsometry(kf.x).translation() - x).head<2>().norm());
+    }
+    if (!ap.map_prior && nearest > tuning_.max_ap_range_m) {
+      RemoveApFromPrior(ap);
+      ap.state = ApState::kBuffering;
+      ap.mature = false;
+      ap.init_prior_sigma_m = 0.0;
+      ap.bias = 0.0;
+      ap.rssi.Reset();
+      ++stats_.aps_relocated;
+      continue;
+    }
+    const Eigen::Matrix2d info = RayInformation(x.head<2>(), origins, sigmas);
     double sigma = 1e3;
     if (info.determinant() > 1e-12) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(info.inverse());
@@ -206,12 +259,19 @@ void Smoother::UpdateMaturity() {
       sigma = std::min(sigma, std::sqrt(std::max(es.eigenvalues()[1], 0.0)));
     }
     ap.ray_sigma_m = sigma;
-    if (!ap.mature && (tuning_.maturity_sigma_m <= 0.0 ||
-                       (sigma <= tuning_.maturity_sigma_m &&
-                        static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
-                        keyframes_.back().t_ns - ap.initialized_ns >=
-                            static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s)))) {
+    const double inlier_share = total > 0 ? static_cast<double>(origins.size()) / total : 0.0;
+    if (tuning_.maturity_sigma_m <= 0.0) {
       ap.mature = true;
+    } else if (!ap.mature) {
+      ap.mature = sigma <= tuning_.maturity_sigma_m &&
+                  inlier_share >= tuning_.maturity_min_inlier_share &&
+                  static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
+                  keyframes_.back().t_ns - ap.initialized_ns >=
+                      static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s);
+    } else if (!ap.map_prior && total >= tuning_.maturity_min_observations &&
+               inlier_share < tuning_.demote_below_inlier_share) {
+      ap.mature = false;
+      ++stats_.aps_demoted;
     }
   }
 }

@@ -6,7 +6,9 @@
 //
 //   viwid_bench_estimator_accuracy [--odometry vio|wheel|all] [--array square|linear|all]
 //       [--duration S] [--seed N] [--seeds N] [--configs a,b,...] [--json FILE]
-// configs: viwid cauchy rssi batch authors bias nothin (default: all but bias,nothin)
+// configs: viwid (the defaults: Cauchy, triangulation, bias estimated), huber,
+//   rssi (RSSI-peak initialization), batch (nothing marginalized, the offline
+//   optimum), authors (the paper's configuration), nobias, nothin (no thinning)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -39,16 +41,16 @@ Config MakeConfig(const std::string& name, const sim::SimulatedRun& run) {
   Config c;
   c.name = name;
   c.options = viwid::est::testing::OptionsFor(run);
-  if (name == "cauchy") {
-    c.options.loss = viwid::est::RobustLoss::kCauchy;
-    c.options.loss_scale = 1.0;
+  if (name == "huber") {
+    c.options.loss = viwid::est::RobustLoss::kHuber;
+    c.options.loss_scale = 1.345;
   } else if (name == "rssi") {
     c.options.ap_init = viwid::est::ApInitMethod::kRssiPeak;
   } else if (name == "batch") {
     c.options.batch = true;
     c.batch = true;
-  } else if (name == "bias") {
-    c.tuning.bias_prior_sigma_rad = 0.1;
+  } else if (name == "nobias") {
+    c.options.ap_bias_sigma_rad = 0.0;
   } else if (name == "nothin") {
     c.options.thin_bearings_per_keyframe = false;
   } else if (name == "authors") {
@@ -62,6 +64,7 @@ Config MakeConfig(const std::string& name, const sim::SimulatedRun& run) {
     c.options.window_s = 60.0;
     c.options.gate_rad = M_PI;
     c.options.thin_bearings_per_keyframe = false;
+    c.options.ap_bias_sigma_rad = 0.0;
     c.tuning.ap_xy_prior_sigma_m = 1.0;
     c.tuning.maturity_sigma_m = 0.0;
     c.tuning.prior_inlier_sigmas = 1e9;
@@ -91,7 +94,7 @@ std::vector<std::string> Split(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string odometry = "all", array = "all", json = "", configs_arg = "viwid,cauchy,rssi,batch,authors";
+  std::string odometry = "all", array = "all", json = "", configs_arg = "viwid,huber,rssi,batch,authors";
   double duration = 1380.0;
   uint64_t seed = 1;
   int seeds = 1;

@@ -11,7 +11,8 @@
 // RANSAC over ray pairs (intersection in front of both, enough angle between
 // them; for an ambiguous ray either branch), scored by the number of rays
 // within inlier_rad of the candidate, then Gauss-Newton with Cauchy weights
-// on the inliers. Accepted only with enough inliers (a majority), from
+// on the inliers (ambiguous rays count only where the candidate is in the
+// linear array's usable field of view). Accepted only with enough inliers (a majority), from
 // enough distinct time blocks (one correlated bad stretch must not suffice),
 // enough angular spread of the inlier rays around the point, the point not
 // among the ray origins, and a small enough position σ (from the ray
@@ -62,6 +63,7 @@ struct Ray2 {
   double mirror_azimuth_rad = 0.0;   // world direction of the π − z branch (ambiguous)
   bool ambiguous = false;
   int64_t t_ns = 0;                  // measurement time (independence of the support)
+  double array_yaw_rad = 0.0;        // world yaw of the array's +x (ambiguous rays)
 };
 
 struct TriangulationOptions {
@@ -83,6 +85,11 @@ struct TriangulationOptions {
   double max_range_m = 60.0;
   double min_pair_angle_rad = 0.15;
   int ransac_iterations = 300;
+  // Ambiguous (linear-array) rays whose predicted direction is within this
+  // of broadside only: towards end-fire the reports are garbage pulled
+  // towards broadside (DESIGN §6), so such a ray neither supports nor
+  // contradicts a candidate.
+  double endfire_limit_rad = 1.05;
   uint64_t seed = 1;
 };
 
@@ -95,6 +102,11 @@ struct TriangulationResult {
 
 std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays,
                                                    const TriangulationOptions& options);
+
+// The robust (MSAC) cost of a point against rays, as RANSAC scores it:
+// Σ min(e²/inlier², 1), an uninformative ambiguous ray ½, a ray too close 1.
+double ScoreRays(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
+                 const TriangulationOptions& options);
 
 // Angular extent (radians, [0, 2π)) of the directions from `point` to the
 // origins: 2π minus the largest gap between them.

@@ -27,9 +27,9 @@ struct EstimatorOptions {
   double odom_sigma_trans_floor_m = 0.002;
   double odom_sigma_rot_floor_rad = 0.0005;
   // Bearings.
-  double bearing_sigma_rad = 0.07;
-  RobustLoss loss = RobustLoss::kHuber;
-  double loss_scale = 1.345;
+  double bearing_sigma_rad = 0.17;
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale = 1.0;
   double gate_rad = 0.8;
   bool thin_bearings_per_keyframe = true;
   // APs.
@@ -38,6 +38,8 @@ struct EstimatorOptions {
   double ap_height_sigma_m = 1.0;
   double ap_dormant_after_s = 120.0;
   uint32_t max_aps = 256;
+  // Per-AP constant azimuth bias estimated with this prior σ (0 = off).
+  double ap_bias_sigma_rad = 0.1;
   // Array mounting: array frame -> body frame.
   Eigen::Isometry3d body_T_array = Eigen::Isometry3d::Identity();
   // Solver.

@@ -135,7 +135,11 @@ class Smoother {
   // Problem construction (smoother_problem.cc).
   void BuildProblem(ceres::Problem* problem, bool for_covariance);
   std::vector<const RawBearing*> Representatives(const Keyframe& kf, int ap) const;
-  double BearingSigma(const RawBearing& b) const;
+  // σ of a bearing: its own (or the configured) σ, inflated towards
+  // end-fire for ambiguous (linear-array) bearings.
+  double BearingSigma(const RawBearing& b, const Eigen::Isometry3d& world_T_array,
+                      const ApTrack& ap) const;
+  double EndfireFactor(double azimuth_rad, bool ambiguous) const;
   Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
   // Marginalization (smoother_marginalize.cc).
@@ -143,6 +147,10 @@ class Smoother {
   void AddFixedRay(ApTrack* ap, const FixedRay& ray);
   // APs (smoother_aps.cc).
   void TryInitializeAps();
+  std::vector<Ray2> CollectRays(const ApTrack& ap) const;
+  // Removes an AP (and its bias) from the marginalization prior by
+  // marginalizing it out (its information on the other blocks stays).
+  void RemoveApFromPrior(const ApTrack& ap);
   void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
   void UpdateDormancy(int64_t now_ns);
   void ComputeApCovariances() const;
@@ -168,7 +176,11 @@ class Smoother {
   int64_t last_odometry_ns_ = 0;
   int64_t last_bearing_ns_ = 0;
   bool degraded_ = false;
-  EstimatorStats stats_;
+  struct InternalStats : EstimatorStats {
+    uint64_t aps_demoted = 0;
+    uint64_t aps_relocated = 0;
+  };
+  InternalStats stats_;
   mutable bool ap_cov_valid_ = false;
 };
 

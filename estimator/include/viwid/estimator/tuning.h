@@ -19,6 +19,8 @@ struct EstimatorTuning {
   double maturity_sigma_m = 0.5;
   int maturity_min_observations = 15;
   double maturity_min_age_s = 10.0;  // and this long after initialization
+  double maturity_min_inlier_share = 0.7;  // of its rays within 2σ of the estimate
+  double demote_below_inlier_share = 0.4;  // a mature AP is demoted below this
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
@@ -28,6 +30,15 @@ struct EstimatorTuning {
   // σ used for the ray-geometry information is bearing σ × this (successive
   // thinned bearings are still correlated).
   double ray_sigma_inflation = 1.5;
+  // Linear arrays (ambiguous bearings) degrade towards end-fire (DESIGN §6:
+  // beyond 75° most errors exceed 45°, and the error pulls the report towards
+  // broadside, so the report alone does not reveal it). σ is multiplied by
+  // 1 + endfire_gain·((a − endfire_start_rad)/(π/2 − endfire_start_rad))² for
+  // a = max(|folded prediction|, |folded report|) beyond the start.
+  // Measured on the simulator's linear array with a known map: (46°, ×101 at
+  // end-fire) takes the error from 1.57× to 1.3× the square array's.
+  double endfire_start_rad = 0.8;  // 46°
+  double endfire_gain = 100.0;
   // Fixed-pose rays: pose uncertainty folded into σ, and the per-AP cap.
   double fixed_ray_position_sigma_m = 0.15;
   double fixed_ray_yaw_sigma_rad = 0.01;
@@ -39,8 +50,6 @@ struct EstimatorTuning {
   double rssi_init_sigma_m = 3.0;
   // Prior σ on any new AP's x/y in addition (0 = none). The authors: 1 m.
   double ap_xy_prior_sigma_m = 0.0;
-  // Per-AP constant azimuth bias as a parameter with this prior σ (0 = off).
-  double bias_prior_sigma_rad = 0.0;
   // Solver: Ceres linear solver (dense Schur over the AP/pose structure is
   // not used: the problems are small; see docs/estimator.md).
   bool sparse_linear_solver = true;
@@ -51,6 +60,16 @@ struct EstimatorTuning {
   // moving on.
   double triangulation_confirm_s = 5.0;
   double triangulation_confirm_distance_m = 1.0;
+  // An immature AP (never or no longer consistent) is re-triangulated; a
+  // confirmed position farther than this from the estimate that explains the
+  // rays clearly better (MSAC cost below relocate_score_ratio of the
+  // estimate's) replaces it: the optimizer alone does not leave a wrong basin
+  // (a mirror image, a reflection).
+  double relocate_distance_m = 1.5;
+  double relocate_score_ratio = 0.8;
+  // An AP estimate farther than this from every pose and ray origin has run
+  // away (seen from one side only): it goes back to buffering.
+  double max_ap_range_m = 50.0;
   // Triangulation and RSSI-peak parameters.
   TriangulationOptions triangulation;
   RssiPeakOptions rssi;
