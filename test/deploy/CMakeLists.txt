@@ -22,11 +22,13 @@ set(VIWID_DEPLOY_TESTS
   unit_file_test
   default_config_test
   service_notify_test
-  sandbox_test)
+  sandbox_test
+  install_test)
 foreach(t ${VIWID_DEPLOY_TESTS})
   add_executable(deploy_${t} ${t}.cc)
   target_link_libraries(deploy_${t} PRIVATE viwid_deploy_test_util viwid_client viwid_io
                         viwid_proto GTest::gtest_main viwid_warnings)
+  target_compile_definitions(deploy_${t} PRIVATE VIWID_CMAKE_COMMAND="${CMAKE_COMMAND}")
   add_dependencies(deploy_${t} viwidd viwid)
   gtest_discover_tests(deploy_${t} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS deploy TIMEOUT 120)
 endforeach()
@@ -47,5 +49,7 @@ add_executable(deploy_package_test package_test.cc)
 target_link_libraries(deploy_package_test PRIVATE viwid_deploy_test_util GTest::gtest_main
                       viwid_warnings)
 target_compile_definitions(deploy_package_test PRIVATE VIWID_VERSION="${PROJECT_VERSION}")
+# RUN_SERIAL: the real dpkg -i puts viwid in /usr for a second; nothing else
+# should run (and perhaps pick it up) meanwhile. Together they take ~1 s.
 gtest_discover_tests(deploy_package_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS deploy
-                     TIMEOUT 300 FIXTURES_REQUIRED viwid_deb)
+                     TIMEOUT 300 FIXTURES_REQUIRED viwid_deb RUN_SERIAL TRUE)

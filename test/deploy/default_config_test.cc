@@ -57,10 +57,9 @@ TEST(DefaultConfig, CommentedSettingsAreExactlyEveryDefault) {
 }
 
 TEST(DefaultConfig, ViwiddAcceptsItAndResolvesTheSystemdDirectories) {
-  const CommandResult r =
-      RunCommand({BuildPaths::Viwidd(), "--config", ConfigPath(), "--print_config"},
-          std::chrono::seconds(20),
-          {{"RUNTIME_DIRECTORY", "/run/viwid"}, {"STATE_DIRECTORY", "/var/lib/viwid"}});
+  const CommandResult r = RunCommand(
+      {BuildPaths::Viwidd(), "--config", ConfigPath(), "--print_config"}, std::chrono::seconds(20),
+      {{"RUNTIME_DIRECTORY", "/run/viwid"}, {"STATE_DIRECTORY", "/var/lib/viwid"}});
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_NE(r.output.find("# resolved: control ipc:///run/viwid/control.sock"), std::string::npos)
       << r.output;
@@ -77,8 +76,8 @@ TEST(DefaultConfig, ViwiddRejectsABrokenCopyNamingTheLine) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, good.size(), "  window_s: twenty\n");
   ASSERT_TRUE(WriteFile(dir.path() + "/bad.textproto", text));
-  const CommandResult r =
-      RunCommand({BuildPaths::Viwidd(), "--config", dir.path() + "/bad.textproto", "--print_config"});
+  const CommandResult r = RunCommand(
+      {BuildPaths::Viwidd(), "--config", dir.path() + "/bad.textproto", "--print_config"});
   EXPECT_EQ(r.exit_status, 1) << r.output;
   EXPECT_NE(r.output.find("bad.textproto:"), std::string::npos) << r.output;
 }

@@ -88,7 +88,7 @@ std::string Resolve(const std::string& program) {
 }  // namespace
 
 CommandResult RunCommand(const std::vector<std::string>& argv, std::chrono::milliseconds timeout,
-                  const std::map<std::string, std::string>& env) {
+                         const std::map<std::string, std::string>& env) {
   CommandResult result;
   std::vector<std::string> args = argv;
   std::vector<std::string> envs = MergedEnvironment(env);
@@ -150,9 +150,10 @@ Child::Child(const std::vector<std::string>& argv, const std::map<std::string, s
   // A slot for WATCHDOG_PID, filled in by the child with its own pid.
   std::string watchdog = "WATCHDOG_PID=" + std::string(16, '\0');
   if (set_watchdog_pid) {
-    envs.erase(std::remove_if(envs.begin(), envs.end(),
-                              [](const std::string& kv) { return kv.rfind("WATCHDOG_PID=", 0) == 0; }),
-               envs.end());
+    envs.erase(
+        std::remove_if(envs.begin(), envs.end(),
+                       [](const std::string& kv) { return kv.rfind("WATCHDOG_PID=", 0) == 0; }),
+        envs.end());
     envs.push_back(watchdog);
   }
   const std::string file = Resolve(argv.at(0));
@@ -259,7 +260,8 @@ std::vector<std::string> ExecStartArgv(const std::string& unit_text) {
   }
   for (std::string& a : argv) {
     if (a == "/usr/bin/viwidd") a = BuildPaths::Viwidd();
-    if (a == "/etc/viwid/viwidd.textproto") a = BuildPaths::SourceDir() + "/deploy/viwidd.textproto";
+    if (a == "/etc/viwid/viwidd.textproto")
+      a = BuildPaths::SourceDir() + "/deploy/viwidd.textproto";
   }
   return argv;
 }

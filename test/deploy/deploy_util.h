@@ -32,11 +32,11 @@ struct CommandResult {
 };
 
 // Runs argv[0] (looked up in PATH) with argv, env added to (and overriding)
-// the current environment (a key "-NAME" removes NAME), and returns when it exits or after `timeout`
-// (then it is killed).
+// the current environment (a key "-NAME" removes NAME), and returns when it exits or after
+// `timeout` (then it is killed).
 CommandResult RunCommand(const std::vector<std::string>& argv,
-                  std::chrono::milliseconds timeout = std::chrono::seconds(60),
-                  const std::map<std::string, std::string>& env = {});
+                         std::chrono::milliseconds timeout = std::chrono::seconds(60),
+                         const std::map<std::string, std::string>& env = {});
 
 // A child process that runs until stopped. Its stdout and stderr go to
 // `log_path`. If `set_watchdog_pid`, WATCHDOG_PID is set to the child's own

@@ -60,9 +60,8 @@ bool NotifySocket::ReadUntil(const std::function<bool(const Notification&)>& don
 }
 
 size_t NotifySocket::Count(const std::string& assignment) const {
-  return static_cast<size_t>(std::count_if(got_.begin(), got_.end(), [&](const Notification& n) {
-    return n.Has(assignment);
-  }));
+  return static_cast<size_t>(std::count_if(
+      got_.begin(), got_.end(), [&](const Notification& n) { return n.Has(assignment); }));
 }
 
 }  // namespace viwid::deploy_test

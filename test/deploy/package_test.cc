@@ -3,10 +3,9 @@
 // maintainer scripts that never enable or start the service, the files in
 // their FHS places, an extracted tree whose programs run, and — as root on a
 // machine where viwid is not installed — a real dpkg -i, -r and -P.
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <regex>
 #include <set>
@@ -24,9 +23,7 @@ std::string Trim(std::string s) {
   return s;
 }
 
-std::string Architecture() {
-  return Trim(RunCommand({"dpkg", "--print-architecture"}).output);
-}
+std::string Architecture() { return Trim(RunCommand({"dpkg", "--print-architecture"}).output); }
 
 std::string DebPath() {
   return BuildPaths::BinaryDir() + "/deploy/package/viwid_" VIWID_VERSION "_" + Architecture() +
@@ -121,7 +118,8 @@ TEST_F(Package, FilesAreInTheirFhsPlaces) {
     EXPECT_TRUE(usr || etc) << f;
     EXPECT_EQ(f.find("/etc/systemd"), std::string::npos) << f;
     EXPECT_EQ(f.find(BuildPaths::BinaryDir()), std::string::npos) << f;
-    cmake_config |= std::regex_search(f, std::regex(R"(^/usr/lib/.*cmake/viwid/viwidConfig\.cmake$)"));
+    cmake_config |=
+        std::regex_search(f, std::regex(R"(^/usr/lib/.*cmake/viwid/viwidConfig\.cmake$)"));
   }
   EXPECT_TRUE(cmake_config) << "no viwidConfig.cmake under /usr/lib";
 }
@@ -179,7 +177,8 @@ std::string WhyNotInstall() {
   const char* opt_out = std::getenv("VIWID_TEST_NO_DPKG");
   if (opt_out != nullptr && std::string(opt_out) == "1") return "VIWID_TEST_NO_DPKG=1";
   if (RunCommand({"dpkg", "--version"}).exit_status != 0) return "no usable dpkg";
-  if (PackageKnownToDpkg()) return "a viwid package is already known to dpkg (" + DpkgStatus() + ")";
+  if (PackageKnownToDpkg())
+    return "a viwid package is already known to dpkg (" + DpkgStatus() + ")";
   for (const char* p : {"/usr/bin/viwidd", "/usr/bin/viwid", "/etc/viwid",
                         "/usr/lib/systemd/system/viwidd.service"}) {
     if (Exists(p)) return std::string(p) + " exists (an installation outside dpkg)";
@@ -191,7 +190,8 @@ std::string WhyNotInstall() {
 // and group if this test's installation created them.
 class InstallationGuard {
  public:
-  InstallationGuard() : had_user_(Getent("passwd", "viwid")), had_group_(Getent("group", "viwid")) {}
+  InstallationGuard()
+      : had_user_(Getent("passwd", "viwid")), had_group_(Getent("group", "viwid")) {}
   ~InstallationGuard() {
     if (PackageKnownToDpkg()) RunCommand({"dpkg", "--purge", "viwid"}, seconds(120));
     if (!had_user_ && Getent("passwd", "viwid")) RunCommand({"deluser", "--system", "viwid"});
@@ -215,10 +215,10 @@ TEST_F(Package, DpkgInstallsDisabledAndRemovesCleanly) {
   const CommandResult version = RunCommand({"/usr/bin/viwidd", "--version"});
   EXPECT_EQ(version.exit_status, 0) << version.output;
   EXPECT_NE(version.output.find(VIWID_VERSION), std::string::npos) << version.output;
-  EXPECT_EQ(RunCommand({"/usr/bin/viwidd", "--config", "/etc/viwid/viwidd.textproto",
-                        "--print_config"})
-                .exit_status,
-            0);
+  EXPECT_EQ(
+      RunCommand({"/usr/bin/viwidd", "--config", "/etc/viwid/viwidd.textproto", "--print_config"})
+          .exit_status,
+      0);
 
   // Installed, not enabled, not started; the postinst made the system user.
   EXPECT_FALSE(Exists("/etc/systemd/system/multi-user.target.wants/viwidd.service"));

@@ -7,10 +7,9 @@
 // ProtectSystem=strict (writes only in the state and runtime directories),
 // ProtectHome=, ProcSubset=pid and PrivateDevices=. A hardening line that
 // would kill or break the daemon on a real system fails here first.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
-
-#include <gtest/gtest.h>
 
 #include <regex>
 #include <set>
@@ -58,10 +57,9 @@ bool HarmlessProbe(const PathAccess& a) {
 
 // What PrivateDevices= leaves in its /dev.
 bool PrivateDevice(const std::string& path) {
-  static const std::set<std::string> nodes = {"/dev/null", "/dev/zero",    "/dev/full",
-                                              "/dev/random", "/dev/urandom", "/dev/tty",
-                                              "/dev/ptmx", "/dev", "/dev/stdin",
-                                              "/dev/stdout", "/dev/stderr", "/dev/fd"};
+  static const std::set<std::string> nodes = {
+      "/dev/null", "/dev/zero", "/dev/full",  "/dev/random", "/dev/urandom", "/dev/tty",
+      "/dev/ptmx", "/dev",      "/dev/stdin", "/dev/stdout", "/dev/stderr",  "/dev/fd"};
   return nodes.count(path) > 0 || HasPrefix(path, "/dev/pts/") || HasPrefix(path, "/dev/shm/") ||
          HasPrefix(path, "/dev/mqueue/") || HasPrefix(path, "/dev/fd/");
 }
@@ -90,8 +88,8 @@ class Sandbox : public ::testing::Test {
 
     NotifySocket ns(dir_.path() + "/notify");
     EXPECT_TRUE(ns.ok());
-    std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512",
-                                     "-o", trace_path(), "--"};
+    std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512", "-o",
+                                     trace_path(),         "--"};
     for (const std::string& a : ExecStartArgv(SourceUnit())) argv.push_back(a);
     // The environment systemd gives the service (HOME of the postinst's user).
     Child tracer(argv,

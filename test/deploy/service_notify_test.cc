@@ -4,10 +4,9 @@
 // service manager: READY=1 comes only once the three sockets are bound and
 // the control socket answers, WATCHDOG=1 keeps coming at WatchdogSec/2,
 // STOPPING=1 comes at SIGTERM, and a daemon that cannot bind never says READY.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
-
-#include <gtest/gtest.h>
 
 #include <string>
 
@@ -60,8 +59,7 @@ TEST(ServiceNotify, ReadyOnlyOnceBoundThenWatchdogThenStoppingAtSigterm) {
     control_at_ready = status.ok();
     if (!status.ok()) control_error = status.error();
   });
-  ASSERT_TRUE(ready) << "no READY=1 within 20 s; log:\n"
-                     << ReadFile(dir.path() + "/viwidd.log");
+  ASSERT_TRUE(ready) << "no READY=1 within 20 s; log:\n" << ReadFile(dir.path() + "/viwidd.log");
   EXPECT_TRUE(sockets_at_ready) << "READY=1 came before the ipc sockets existed in " << run;
   EXPECT_TRUE(control_at_ready) << "the control socket did not answer right after READY=1: "
                                 << control_error;
@@ -77,8 +75,8 @@ TEST(ServiceNotify, ReadyOnlyOnceBoundThenWatchdogThenStoppingAtSigterm) {
   EXPECT_EQ(ns.Count("STOPPING=1"), 0u);
 
   daemon.Signal(SIGTERM);
-  const bool stopping = ns.ReadUntil([](const Notification& n) { return n.Has("STOPPING=1"); },
-                                     milliseconds(10000));
+  const bool stopping =
+      ns.ReadUntil([](const Notification& n) { return n.Has("STOPPING=1"); }, milliseconds(10000));
   EXPECT_TRUE(stopping) << "no STOPPING=1 after SIGTERM";
   int sig = 0;
   EXPECT_EQ(daemon.Wait(milliseconds(15000), &sig), std::optional<int>(0))

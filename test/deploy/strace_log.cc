@@ -9,18 +9,24 @@ namespace viwid::deploy_test {
 namespace {
 
 // Calls whose string arguments are paths.
-const std::set<std::string> kPathCalls = {
-    "open",     "openat",    "openat2",  "creat",     "access",    "faccessat", "faccessat2",
-    "stat",     "lstat",     "newfstatat", "statx",   "readlink",  "readlinkat", "execve",
-    "chdir",    "mkdir",     "mkdirat",  "rename",    "renameat",  "renameat2", "unlink",
-    "unlinkat", "rmdir",     "link",     "linkat",    "symlink",   "symlinkat", "chmod",
-    "fchmodat", "truncate",  "mknod",    "mknodat",   "bind",      "connect",   "utimensat",
-    "chown",    "fchownat",  "lchown",   "inotify_add_watch"};
+const std::set<std::string> kPathCalls = {"open",       "openat",    "openat2",
+                                          "creat",      "access",    "faccessat",
+                                          "faccessat2", "stat",      "lstat",
+                                          "newfstatat", "statx",     "readlink",
+                                          "readlinkat", "execve",    "chdir",
+                                          "mkdir",      "mkdirat",   "rename",
+                                          "renameat",   "renameat2", "unlink",
+                                          "unlinkat",   "rmdir",     "link",
+                                          "linkat",     "symlink",   "symlinkat",
+                                          "chmod",      "fchmodat",  "truncate",
+                                          "mknod",      "mknodat",   "bind",
+                                          "connect",    "utimensat", "chown",
+                                          "fchownat",   "lchown",    "inotify_add_watch"};
 // Of those, the ones that change the file system whatever their flags.
 const std::set<std::string> kModifyingCalls = {
-    "mkdir",  "mkdirat", "rename", "renameat", "renameat2", "unlink", "unlinkat",
-    "rmdir",  "link",    "linkat", "symlink",  "symlinkat", "chmod",  "fchmodat",
-    "truncate", "mknod", "mknodat", "bind",    "utimensat", "chown",  "fchownat", "lchown"};
+    "mkdir",   "mkdirat", "rename",    "renameat",  "renameat2", "unlink",   "unlinkat", "rmdir",
+    "link",    "linkat",  "symlink",   "symlinkat", "chmod",     "fchmodat", "truncate", "mknod",
+    "mknodat", "bind",    "utimensat", "chown",     "fchownat",  "lchown"};
 
 bool OpensForWriting(const std::string& args) {
   for (const char* flag : {"O_WRONLY", "O_RDWR", "O_CREAT", "O_TRUNC", "O_APPEND"}) {

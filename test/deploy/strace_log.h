@@ -15,7 +15,7 @@ namespace viwid::deploy_test {
 
 struct PathAccess {
   std::string syscall;
-  std::string path;  // absolute when resolvable (dirfd decorations of -y), else as given
+  std::string path;    // absolute when resolvable (dirfd decorations of -y), else as given
   bool write = false;  // creates, modifies, renames or removes
 };
 

@@ -33,7 +33,8 @@ void ExpectVerifies(const std::string& unit_text, const std::string& what) {
   }
   const std::string path = dir.path() + "/viwidd.service";
   ASSERT_TRUE(WriteFile(path, text));
-  const CommandResult r = RunCommand({Analyze(), "verify", "--man=no", path}, std::chrono::seconds(60));
+  const CommandResult r =
+      RunCommand({Analyze(), "verify", "--man=no", path}, std::chrono::seconds(60));
   EXPECT_EQ(r.exit_status, 0) << what << ":\n" << r.output;
   for (const std::string& line : SplitLines(r.output)) {
     EXPECT_EQ(line.find("viwidd.service"), std::string::npos) << what << ": " << line;
@@ -42,8 +43,8 @@ void ExpectVerifies(const std::string& unit_text, const std::string& what) {
 
 // "→ Overall exposure level for viwidd.service: 0.9 SAFE 😀" -> 0.9
 double Exposure(const std::string& unit_path, std::string* output) {
-  const CommandResult r = RunCommand({Analyze(), "security", "--offline=yes", "--no-pager", unit_path},
-                              std::chrono::seconds(60));
+  const CommandResult r = RunCommand(
+      {Analyze(), "security", "--offline=yes", "--no-pager", unit_path}, std::chrono::seconds(60));
   *output = r.output;
   std::smatch m;
   static const std::regex level(R"(Overall exposure level for [^:]+: ([0-9]+\.[0-9]+))");
@@ -70,8 +71,7 @@ TEST(UnitFile, VerifyReportsAMistake) {
 
 TEST(UnitFile, OfflineSecurityExposureIsAtMostTwo) {
   std::string output;
-  const double exposure =
-      Exposure(BuildPaths::SourceDir() + "/deploy/viwidd.service", &output);
+  const double exposure = Exposure(BuildPaths::SourceDir() + "/deploy/viwidd.service", &output);
   ASSERT_GE(exposure, 0) << "no exposure level in:\n" << output;
   EXPECT_LE(exposure, 2.0) << output;
   std::cout << "systemd-analyze security --offline=yes: exposure " << exposure << "\n";
