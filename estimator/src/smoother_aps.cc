@@ -197,8 +197,11 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
     if (idx >= 0) {
       // The window prior without the AP (only the prior's own information is
       // kept there; the unary factors go to the map entry alone).
+      // The AP's bias leaves with it (its information is dropped, not stored:
+      // conservative, never counted twice).
       std::vector<LinearizedFactor> prior_only(factors.end() - 1, factors.end());
-      MarginalizationResult without = Marginalize(prior_only, {ap_block.key});
+      MarginalizationResult without =
+          Marginalize(prior_only, {ap_block.key, BlockKey{BlockKind::kBias, ap.index}});
       if (without.ok) prior_ = std::move(without.prior);
     }
     ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), cov);

@@ -93,9 +93,10 @@ void Smoother::MarginalizeOldest() {
         {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
-  const size_t first_bearing = factors.size();
 
+  const size_t first_bearing = factors.size();
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
+
   std::vector<MarginalizedBearing> log;
   for (ApTrack& ap : aps_) {
     for (const RawBearing* b : Representatives(k0, ap.index)) {

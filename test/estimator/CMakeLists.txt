@@ -5,6 +5,7 @@ set(VIWID_EST_TESTS
   marginalization_test
   ap_init_test
   bounded_memory_test
+  dormancy_test
   estimator_smoke_test
 )
 foreach(t ${VIWID_EST_TESTS})

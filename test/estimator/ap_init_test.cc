@@ -113,21 +113,30 @@ TEST(ApInit, BearingsBeforeInitializationReachTheSolution) {
   Drive d;
   d.standstill_s = 40.0;
   bool buffering_after_window = false;
+  int before_init = -1, from_standstill = -1;
+  size_t rays_at_init = 0;
   DriveCircle(&est, d, [&](double t) {
-    if (t > 30.0 && t < 40.0 && HasAp(est)) buffering_after_window = TheAp(est).state == ApState::kBuffering;
+    if (!HasAp(est)) return;
+    const ApTrack& ap = TheAp(est);
+    if (t > 30.0 && t < 40.0) buffering_after_window = ap.state == ApState::kBuffering;
+    if (before_init < 0 && ap.state == ApState::kActive) {
+      // Right at initialization: the AP's factors include the early bearings.
+      before_init = from_standstill = 0;
+      rays_at_init = ap.fixed_rays.size();
+      for (const FixedRay& r : ap.fixed_rays) {
+        before_init += r.t_ns < ap.initialized_ns ? 1 : 0;
+        from_standstill += r.t_ns < static_cast<int64_t>(40e9) ? 1 : 0;
+      }
+    }
   });
   EXPECT_TRUE(buffering_after_window);
-  const ApTrack& ap = TheAp(est);
-  ASSERT_EQ(ap.state, ApState::kActive);
-  int before_init = 0, from_standstill = 0;
-  for (const FixedRay& r : ap.fixed_rays) {
-    before_init += r.t_ns < ap.initialized_ns ? 1 : 0;
-    from_standstill += r.t_ns < static_cast<int64_t>(40e9) ? 1 : 0;
-  }
-  std::printf("fixed rays %zu, recorded before initialization %d, during the standstill %d; AP error %.2f m\n",
-              ap.fixed_rays.size(), before_init, from_standstill, ApError(est));
+  ASSERT_EQ(TheAp(est).state, ApState::kActive);
+  std::printf("at initialization: fixed rays %zu, recorded before it %d, during the standstill %d; final AP error %.2f m\n",
+              rays_at_init, before_init, from_standstill, ApError(est));
   EXPECT_GT(from_standstill, 0);
   EXPECT_GT(before_init, 0);
+  EXPECT_TRUE(TheAp(est).mature);
+  EXPECT_LT(ApError(est), 0.5);
   EXPECT_LT(ApError(est), 0.5);
 }
 
