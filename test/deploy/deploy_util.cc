@@ -24,7 +24,6 @@ std::string BuildPaths::Viwidd() { return VIWIDD_PATH; }
 std::string BuildPaths::ViwidTool() { return VIWID_TOOL_PATH; }
 std::string BuildPaths::SourceDir() { return VIWID_SOURCE_DIR; }
 std::string BuildPaths::BinaryDir() { return VIWID_BINARY_DIR; }
-std::string BuildPaths::Cpack() { return VIWID_CPACK_COMMAND; }
 std::string BuildPaths::SystemdAnalyze() { return VIWID_SYSTEMD_ANALYZE; }
 std::string BuildPaths::Strace() { return VIWID_STRACE; }
 

@@ -20,7 +20,6 @@ struct BuildPaths {
   static std::string ViwidTool();
   static std::string SourceDir();
   static std::string BinaryDir();
-  static std::string Cpack();
   static std::string SystemdAnalyze();  // "" when the build found none
   static std::string Strace();          // "" when the build found none
 };

@@ -71,6 +71,10 @@ class Sandbox : public ::testing::Test {
         << "strace is needed (deploy/install-deps.sh installs it)";
     ASSERT_FALSE(BuildPaths::SystemdAnalyze().empty())
         << "systemd-analyze is needed (package systemd; deploy/install-deps.sh)";
+    // Some containers forbid ptrace; then there is nothing to trace with.
+    const CommandResult probe =
+        RunCommand({BuildPaths::Strace(), "-f", "-o", "/dev/null", "/bin/true"});
+    if (probe.exit_status != 0) GTEST_SKIP() << "strace cannot trace here: " << probe.output;
     ASSERT_FALSE(dir_.path().empty());
     run_ = dir_.path() + "/run";
     state_ = dir_.path() + "/state";
