@@ -128,6 +128,10 @@ class Daemon::Impl {
       if (rt_.shared.AllAlive(notifier_.watchdog_timeout())) notifier_.Watchdog();
       next_watchdog_ = now + notifier_.watchdog_period();
     }
+    if (now >= next_trim_) {
+      TrimHeap();
+      next_trim_ = now + std::chrono::seconds(5);
+    }
     if (now >= next_status_line_) {
       notifier_.Status(StatusLine(BuildStatus(rt_)));
       next_status_line_ = now + std::chrono::seconds(10);
@@ -282,7 +286,7 @@ class Daemon::Impl {
   bool checkpoint_failing_ = false;
   std::string last_checkpoint_error_;
   std::chrono::steady_clock::time_point next_checkpoint_{}, next_watchdog_{},
-      next_status_line_{};
+      next_status_line_{}, next_trim_{};
 };
 
 std::unique_ptr<Daemon> Daemon::Create(const v1::DaemonConfig& config,

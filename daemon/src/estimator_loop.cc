@@ -21,7 +21,17 @@ class EstimatorLoop {
         pipeline_(std::move(pipeline)),
         options_(options),
         map_period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            std::chrono::duration<double>(std::max(0.05, options.map_interval_s)))) {}
+            std::chrono::duration<double>(std::max(0.05, options.map_interval_s)))) {
+    // Poses leave for the publisher the moment they exist, before the solve
+    // their odometry may trigger.
+    pipeline_->set_pose_sink([this](v1::PoseEstimate pose) {
+      EgressItem e;
+      e.kind = EgressItem::Kind::kPose;
+      e.pose = std::move(pose);
+      e.received_steady_ns = current_received_ns_;
+      Push(std::move(e));
+    });
+  }
 
   void Run() {
     auto next_map = std::chrono::steady_clock::now() + map_period_;
@@ -46,6 +56,7 @@ class EstimatorLoop {
  private:
   void Handle(IngestItem item) {
     out_.Clear();
+    current_received_ns_ = item.received_steady_ns;
     const auto t0 = std::chrono::steady_clock::now();
     pipeline_->Process(std::move(item.envelope), &out_);
     if (out_.solved) {
@@ -150,6 +161,7 @@ class EstimatorLoop {
       LOG(WARNING) << "shutdown: " << left << " queued inputs not processed (drain budget)";
     }
     out_.Clear();
+    current_received_ns_ = 0;
     pipeline_->Flush(&out_);
     Emit(0);
     RunCommands();
@@ -166,6 +178,7 @@ class EstimatorLoop {
   SolveTimer timer_;
   uint64_t last_failures_ = 0;
   uint64_t max_map_us_ = 0;
+  int64_t current_received_ns_ = 0;  // arrival of the input being processed
 };
 
 }  // namespace

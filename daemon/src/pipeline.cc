@@ -84,11 +84,18 @@ void Pipeline::ProcessOdometry(const v1::Envelope& env, PipelineOutput* out) {
   }
   if (adm == Admission::kNewEpoch) StartNewEpoch(t, out);
 
+  const est::OdometrySample sample = ToOdometrySample(msg);
   const uint64_t solves_before = estimator_->Stats().solves;
   est::InputResult result = est::InputResult::kAccepted;
-  est::PoseOutput pose;
   try {
-    pose = estimator_->AddOdometry(ToOdometrySample(msg), &result);
+    // The pose first (cheap), then the update that may run a solve.
+    v1::PoseEstimate pose = ToProto(estimator_->CorrectedPose(sample), msg.pose());
+    if (pose_sink_) {
+      pose_sink_(std::move(pose));
+    } else {
+      out->poses.push_back(std::move(pose));
+    }
+    estimator_->AddOdometry(sample, &result);
   } catch (const std::exception& e) {
     LOG(ERROR) << "estimator threw on odometry at t=" << t << ": " << e.what();
     counters_->other.Add("pipeline/core_exception");
@@ -96,10 +103,10 @@ void Pipeline::ProcessOdometry(const v1::Envelope& env, PipelineOutput* out) {
   }
   if (estimator_->Stats().solves != solves_before) out->solved = true;
   if (result != est::InputResult::kAccepted) {
+    // The ordering policy keeps these out; a pose was published already.
     counters_->rejected.Add(std::string("odometry/") + est::ToString(result));
     return;
   }
-  out->poses.push_back(ToProto(pose, msg.pose()));
 
   // The reference time moved: drop what is now beyond max_future of it (only
   // possible for items buffered before the first odometry), then release.

@@ -1,6 +1,9 @@
 #include "viwid/daemon/shared_state.h"
 
 #include <sys/resource.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 
@@ -79,6 +82,22 @@ int64_t PeakRssBytes() {
   struct rusage ru {};
   if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
   return static_cast<int64_t>(ru.ru_maxrss) * 1024;  // Linux reports kB
+}
+
+HeapUsage CurrentHeapUsage() {
+  HeapUsage h;
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+  const struct mallinfo2 mi = mallinfo2();
+  h.in_use = mi.uordblks + mi.hblkhd;
+  h.held = mi.arena + mi.hblkhd;
+#endif
+  return h;
+}
+
+void TrimHeap() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 }  // namespace viwid::daemon

@@ -49,6 +49,9 @@ v1::Status BuildStatus(const Runtime& rt) {
   s.set_last_checkpoint_unix_ns(p.last_checkpoint_unix_ns);
   s.set_checkpoint_error(p.checkpoint_error);
   s.set_peak_rss_bytes(PeakRssBytes());
+  const HeapUsage heap = CurrentHeapUsage();
+  other["process/heap_in_use_bytes"] = heap.in_use;
+  other["process/heap_held_bytes"] = heap.held;
   return s;
 }
 

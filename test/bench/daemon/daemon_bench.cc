@@ -91,6 +91,15 @@ void Memory(pid_t pid, double* rss, double* hwm) {
   }
 }
 
+// The machine's 1-minute load average: latency depends on it (other work on
+// the same cores delays every thread wake-up).
+double LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double l = NAN;
+  in >> l;
+  return l;
+}
+
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -198,6 +207,9 @@ int main(int argc, char** argv) {
   stop = true;
   receiver.join();
   auto status = d.Status();
+  if (!status) {
+    std::cerr << "viwidd is not answering (crashed?); its log:\n" << d.Log() << std::endl;
+  }
   d.Terminate(std::chrono::seconds(3));
 
   const double data_s = static_cast<double>(run.odometry.back().t_ns - t0) * 1e-9;
@@ -227,7 +239,13 @@ int main(int argc, char** argv) {
        << ", \"peak_rss_mb\": " << hwm / 1e6 << ", \"final_rss_mb\": " << rss / 1e6
        << ", \"rss_growth_mb_per_hour\": " << growth_mb_h
        << ", \"latency_ms_median\": " << Percentile(latency_ms, 0.5)
+       << ", \"latency_ms_p90\": " << Percentile(latency_ms, 0.90)
        << ", \"latency_ms_p99\": " << Percentile(latency_ms, 0.99)
+       << ", \"latency_ms_p999\": " << Percentile(latency_ms, 0.999)
+       << ", \"latency_over_20ms_fraction\": "
+       << static_cast<double>(std::count_if(latency_ms.begin(), latency_ms.end(),
+                                            [](double v) { return v > 20.0; })) /
+              std::max<size_t>(1, latency_ms.size())
        << ", \"latency_ms_max\": " << Percentile(latency_ms, 1.0);
   if (status) {
     json << ", \"solves\": " << status->solve().count() << ", \"solve_ms_median\": "
@@ -238,9 +256,12 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : status->dropped()) dropped += v;
     json << ", \"dropped\": " << dropped;
     json << ", \"map_snapshot_us_max\": "
-         << MapValue(status->counters(), "estimator/map_snapshot_us_max");
+         << MapValue(status->counters(), "estimator/map_snapshot_us_max")
+         << ", \"heap_in_use_mb\": "
+         << MapValue(status->counters(), "process/heap_in_use_bytes") / 1e6
+         << ", \"heap_held_mb\": " << MapValue(status->counters(), "process/heap_held_bytes") / 1e6;
   }
-  json << "}";
+  json << ", \"load_average_1min\": " << LoadAverage() << "}";
   std::cout << json.str() << std::endl;
   if (!args.json.empty()) std::ofstream(args.json) << json.str() << "\n";
   // The RSS timeline, ten points, for eyeballing warm-up and growth.

@@ -6,11 +6,16 @@
 // only (no clock is read), so `viwid run` (in-process) and viwidd produce the
 // same trajectory from the same recording. Not thread-safe; one owner thread.
 //
-// Per accepted odometry message exactly one PoseEstimate is produced (the
-// estimator's pose for that sample), at once; CSI and bearings wait in the
+// Per accepted odometry message exactly one PoseEstimate is produced, at
+// once and BEFORE the estimator update that sample triggers: the odometry
+// pose corrected with map <- odom as of the last solve (for every sample but
+// a keyframe's that is exactly the estimator's own answer; a solve's
+// correction applies from the next sample on). So a solve never delays the
+// pose of the sample that triggered it. CSI and bearings wait in the
 // reordering buffer until odometry has passed them by `lateness`.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,8 +55,13 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  // `envelope` must have passed io::ValidateEnvelope. Appends to *out.
+  // `envelope` must have passed io::ValidateEnvelope. Appends to *out; the
+  // pose goes to the pose sink instead when one is set.
   void Process(v1::Envelope envelope, PipelineOutput* out);
+  // Receives each pose as soon as it exists, before the estimator update
+  // that follows it (the daemon publishes from here). Empty: out->poses.
+  using PoseSink = std::function<void(v1::PoseEstimate)>;
+  void set_pose_sink(PoseSink sink) { pose_sink_ = std::move(sink); }
   // End of stream: release everything still buffered, in order.
   void Flush(PipelineOutput* out);
   // Control "reset": forget the trajectory, the buffer and the ordering
@@ -93,6 +103,7 @@ class Pipeline {
   std::optional<csi::Frontend> frontend_;  // built at the first CSI packet
   bool frontend_failed_ = false;           // geometry could not be built: CSI rejected
   uint64_t bearings_emitted_ = 0;
+  PoseSink pose_sink_;
   std::vector<std::pair<int64_t, v1::Envelope>> released_;  // scratch
 };
 

@@ -78,4 +78,16 @@ class SharedState {
 // Peak resident set size of this process, bytes (getrusage).
 int64_t PeakRssBytes();
 
+// The C heap (glibc mallinfo2): bytes in use by the program, and bytes the
+// allocator holds (in use + free). Zero where unavailable.
+struct HeapUsage {
+  uint64_t in_use = 0;
+  uint64_t held = 0;
+};
+HeapUsage CurrentHeapUsage();
+// Gives free heap pages back to the system (glibc malloc_trim). With several
+// threads allocating, glibc keeps a per-thread arena at its high-water mark;
+// trimming now and then keeps the RSS near what is really in use.
+void TrimHeap();
+
 }  // namespace viwid::daemon
