@@ -36,8 +36,9 @@ double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 double WrapAngle(double a) {
   if (!std::isfinite(a)) return a;
-  a = std::remainder(a, 2.0 * M_PI);  // [-π, π]
-  if (a <= -M_PI) a += 2.0 * M_PI;
+  if (a > 3.0 * M_PI || a < -3.0 * M_PI) a = std::remainder(a, 2.0 * M_PI);  // rare: far off
+  while (a > M_PI) a -= 2.0 * M_PI;
+  while (a <= -M_PI) a += 2.0 * M_PI;
   return a;
 }
 

@@ -217,6 +217,7 @@ InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) 
   }
   ++ap.observations;
   kf.bearings.push_back(rb);
+  kf.representatives_valid = false;
   if (ap.state == ApState::kBuffering) return InputResult::kBuffered;
   ++stats_.bearings_accepted;
   return InputResult::kAccepted;

@@ -67,21 +67,9 @@ void Smoother::RemoveApFromPrior(const ApTrack& ap) {
   const BlockKey ap_key{BlockKind::kAp, ap.index};
   const BlockKey bias_key{BlockKind::kBias, ap.index};
   if (prior_.Find(ap_key) < 0 && prior_.Find(bias_key) < 0) return;
-  std::vector<BlockRef> blocks;
-  for (const BlockKey& key : prior_.keys) {
-    if (key.kind == BlockKind::kPose) {
-      auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
-                             [&](const Keyframe& k) { return k.id == key.id; });
-      blocks.push_back({key, BlockType::kPose, 7, it->x.data()});
-    } else if (key.kind == BlockKind::kAp) {
-      blocks.push_back({key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()});
-    } else {
-      blocks.push_back({key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias});
-    }
-  }
   std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(prior_));
   if (!cost) return;
-  MarginalizationResult res = Marginalize({{cost.get(), nullptr, blocks}}, {ap_key, bias_key});
+  MarginalizationResult res = Marginalize({{cost.get(), nullptr, PriorBlocks()}}, {ap_key, bias_key});
   if (res.ok) prior_ = std::move(res.prior);
 }
 
@@ -92,6 +80,9 @@ void Smoother::TryInitializeAps() {
     const bool recheck = ap.state == ApState::kActive && !ap.mature && !ap.map_prior &&
                          tuning_.maturity_sigma_m > 0.0;
     if (!initialize && !recheck) continue;
+    const double interval = initialize ? tuning_.triangulation_interval_s : tuning_.recheck_interval_s;
+    if (now - ap.last_triangulation_ns < static_cast<int64_t>(1e9 * interval)) continue;
+    ap.last_triangulation_ns = now;
     const std::vector<Ray2> rays = CollectRays(ap);
     if (static_cast<int>(rays.size()) < tuning_.triangulation.min_rays) continue;
     TriangulationOptions topt = tuning_.triangulation;
@@ -173,20 +164,10 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
     const int idx = prior_.Find(ap_block.key);
     std::vector<BlockKey> others;
     if (idx >= 0) {
-      std::vector<BlockRef> blocks;
       for (const BlockKey& key : prior_.keys) {
-        if (key.kind == BlockKind::kPose) {
-          auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
-                                 [&](const Keyframe& k) { return k.id == key.id; });
-          blocks.push_back({key, BlockType::kPose, 7, it->x.data()});
-        } else if (key.kind == BlockKind::kAp) {
-          blocks.push_back({key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()});
-        } else {
-          blocks.push_back({key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias});
-        }
         if (key != ap_block.key) others.push_back(key);
       }
-      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, blocks);
+      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, PriorBlocks());
     }
     // The AP's marginal: eliminate everything else.
     MarginalizationResult marginal = Marginalize(factors, others);
@@ -223,7 +204,7 @@ void Smoother::ComputeApCovariances() const {
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  self->BuildProblem(&problem, true);
+  self->BuildProblem(&problem);
   std::vector<std::pair<const double*, const double*>> blocks;
   for (const ApTrack& ap : aps_) {
     if (ap.state == ApState::kActive) blocks.emplace_back(ap.x.data(), ap.x.data());

@@ -23,6 +23,32 @@
 
 namespace viwid::est {
 
+BlockRef Smoother::RefFor(const BlockKey& key) {
+  switch (key.kind) {
+    case BlockKind::kPose: {
+      auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+                             [&](const Keyframe& k) { return k.id == key.id; });
+      CHECK(it != keyframes_.end()) << "a prior block refers to a pose outside the window";
+      return {key, BlockType::kPose, 7, it->x.data()};
+    }
+    case BlockKind::kAp:
+      return {key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()};
+    case BlockKind::kBias:
+      return {key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias};
+    case BlockKind::kOther:
+      break;
+  }
+  LOG(FATAL) << "unknown block kind";
+  return {};
+}
+
+std::vector<BlockRef> Smoother::PriorBlocks() {
+  std::vector<BlockRef> blocks;
+  blocks.reserve(prior_.keys.size());
+  for (const BlockKey& key : prior_.keys) blocks.push_back(RefFor(key));
+  return blocks;
+}
+
 void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
   // Keep the set spatially spread (successive rays from one place are
   // strongly correlated, DESIGN §6): a ray within the minimum spacing of an
@@ -34,7 +60,13 @@ void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
     if ((origin(r) - origin(ray)).norm() < tuning_.fixed_ray_min_spacing_m) return;
   }
   rays.push_back(ray);
-  const int cap = std::max(tuning_.max_fixed_rays_per_ap, 2);
+  ThinFixedRays(ap, ap->mature ? tuning_.max_fixed_rays_mature : tuning_.max_fixed_rays_per_ap);
+}
+
+void Smoother::ThinFixedRays(ApTrack* ap, int max_rays) {
+  auto origin = [](const FixedRay& r) { return Eigen::Vector2d(r.world_T_array.translation().head<2>()); };
+  auto& rays = ap->fixed_rays;
+  const int cap = std::max(max_rays, 2);
   while (static_cast<int>(rays.size()) > cap) {
     double best = std::numeric_limits<double>::infinity();
     size_t drop = 0;
@@ -56,38 +88,16 @@ void Smoother::MarginalizeOldest() {
   Keyframe& k1 = keyframes_[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
-  auto pose_ref = [](Keyframe& kf) {
-    return BlockRef{{BlockKind::kPose, kf.id}, BlockType::kPose, 7, kf.x.data()};
-  };
-  auto ap_ref = [](ApTrack& ap) {
-    return BlockRef{{BlockKind::kAp, ap.index}, BlockType::kEuclidean, 3, ap.x.data()};
-  };
-  auto bias_ref = [](ApTrack& ap) {
-    return BlockRef{{BlockKind::kBias, ap.index}, BlockType::kEuclidean, 1, &ap.bias};
-  };
+  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}); };
+  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}); };
+  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}); };
   auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
                  std::vector<BlockRef> blocks) {
     owned.emplace_back(cost);
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (!prior_.empty()) {
-    std::vector<BlockRef> blocks;
-    for (size_t i = 0; i < prior_.keys.size(); ++i) {
-      const BlockKey& key = prior_.keys[i];
-      if (key.kind == BlockKind::kPose) {
-        auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
-                               [&](const Keyframe& k) { return k.id == key.id; });
-        CHECK(it != keyframes_.end());
-        blocks.push_back(pose_ref(*it));
-      } else if (key.kind == BlockKind::kAp) {
-        blocks.push_back(ap_ref(aps_.at(key.id)));
-      } else {
-        blocks.push_back(bias_ref(aps_.at(key.id)));
-      }
-    }
-    if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, blocks);
-  }
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, PriorBlocks());
   if (anchor_keyframe_id_ == k0.id) {
     add(PosePriorFactor::Create(anchor_pose_, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
         {pose_ref(k0)});

@@ -44,22 +44,33 @@ double Smoother::BearingSigma(const RawBearing& b, const Eigen::Isometry3d& worl
 }
 
 std::vector<const RawBearing*> Smoother::Representatives(const Keyframe& kf, int ap) const {
-  std::vector<const RawBearing*> all;
-  for (const RawBearing& b : kf.bearings) {
-    if (b.ap == ap) all.push_back(&b);
+  if (!kf.representatives_valid) {
+    kf.representatives.clear();
+    std::map<int, std::vector<int>> by_ap;
+    for (size_t i = 0; i < kf.bearings.size(); ++i) by_ap[kf.bearings[i].ap].push_back(static_cast<int>(i));
+    for (auto& [a, idx] : by_ap) {
+      if (!options_.thin_bearings_per_keyframe || idx.size() <= 1) {
+        kf.representatives[a] = idx;
+        continue;
+      }
+      // Compare directions in the keyframe's frame (azimuth + the yaw of the
+      // array relative to the keyframe body), so rotation within the
+      // interval does not spread the samples.
+      std::vector<double> angles;
+      angles.reserve(idx.size());
+      for (int i : idx) angles.push_back(kf.bearings[i].azimuth_rad + Yaw(kf.bearings[i].k_T_array.linear()));
+      kf.representatives[a] = {idx[CircularMedoid(angles)]};
+    }
+    kf.representatives_valid = true;
   }
-  if (!options_.thin_bearings_per_keyframe || all.size() <= 1) return all;
-  // Compare directions in the keyframe's frame (azimuth + the yaw of the array
-  // relative to the keyframe body), so rotation within the interval does not
-  // spread the samples.
-  std::vector<double> angles;
-  angles.reserve(all.size());
-  for (const RawBearing* b : all) angles.push_back(b->azimuth_rad + Yaw(b->k_T_array.linear()));
-  return {all[CircularMedoid(angles)]};
+  std::vector<const RawBearing*> out;
+  auto it = kf.representatives.find(ap);
+  if (it == kf.representatives.end()) return out;
+  for (int i : it->second) out.push_back(&kf.bearings[i]);
+  return out;
 }
 
-void Smoother::BuildProblem(ceres::Problem* problem, bool for_covariance) {
-  (void)for_covariance;
+void Smoother::BuildProblem(ceres::Problem* problem) {
   for (Keyframe& kf : keyframes_) problem->AddParameterBlock(kf.x.data(), 7, pose_manifold_.get());
   Keyframe& first = keyframes_.front();
   if (anchor_keyframe_id_ == first.id) {
@@ -129,18 +140,7 @@ void Smoother::BuildProblem(ceres::Problem* problem, bool for_covariance) {
   }
   if (ceres::CostFunction* prior = MarginalPriorFactor::Create(prior_)) {
     std::vector<double*> blocks;
-    for (const BlockKey& key : prior_.keys) {
-      if (key.kind == BlockKind::kPose) {
-        auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
-                               [&](const Keyframe& k) { return k.id == key.id; });
-        CHECK(it != keyframes_.end()) << "prior refers to a pose outside the window";
-        blocks.push_back(it->x.data());
-      } else if (key.kind == BlockKind::kAp) {
-        blocks.push_back(aps_.at(key.id).x.data());
-      } else {
-        blocks.push_back(&aps_.at(key.id).bias);
-      }
-    }
+    for (const BlockRef& ref : PriorBlocks()) blocks.push_back(ref.values);
     problem->AddResidualBlock(prior, nullptr, blocks);
   }
 }
@@ -152,7 +152,7 @@ void Smoother::Solve(int max_iterations) {
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  BuildProblem(&problem, false);
+  BuildProblem(&problem);
 
   // Snapshot: a failed or non-finite solve restores the last good state.
   std::vector<PoseBlock> kf_backup;
@@ -195,6 +195,7 @@ void Smoother::Solve(int max_iterations) {
     degraded_ = false;
   }
   ++stats_.solves;
+  stats_.last_solve_iterations = static_cast<uint32_t>(summary.iterations.size());
   stats_.num_parameter_blocks = static_cast<uint32_t>(problem.NumParameterBlocks());
   stats_.num_residual_blocks = static_cast<uint32_t>(problem.NumResidualBlocks());
   stats_.last_solve_ms =
@@ -262,12 +263,14 @@ void Smoother::UpdateMaturity() {
     const double inlier_share = total > 0 ? static_cast<double>(origins.size()) / total : 0.0;
     if (tuning_.maturity_sigma_m <= 0.0) {
       ap.mature = true;
+      ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.mature) {
       ap.mature = sigma <= tuning_.maturity_sigma_m &&
                   inlier_share >= tuning_.maturity_min_inlier_share &&
                   static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
                   keyframes_.back().t_ns - ap.initialized_ns >=
                       static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s);
+      if (ap.mature) ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.map_prior && total >= tuning_.maturity_min_observations &&
                inlier_share < tuning_.demote_below_inlier_share) {
       ap.mature = false;

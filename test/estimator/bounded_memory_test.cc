@@ -23,7 +23,7 @@ TEST(BoundedMemory, HundredThousandKeyframesKeepTheProblemSizeConstant) {
   Estimator est(o, tu);
   const std::vector<Eigen::Vector3d> aps = {{0.0, 2.0, 2.5}, {1.0, -6.0, 2.5}};
   const int kKeyframes = 100000;
-  const int kWarmUp = 2000;
+  const int kWarmUp = 5000;
   EstimatorStats at_warm_up;
   size_t fixed_rays_at_warm_up = 0;
   uint64_t solves_before = 0;
@@ -49,6 +49,7 @@ TEST(BoundedMemory, HundredThousandKeyframesKeepTheProblemSizeConstant) {
       at_warm_up = st;
       fixed_rays_at_warm_up = fixed_rays;
       ASSERT_EQ(st.num_aps_active, 2u);
+      for (const ApTrack& a : est.smoother().aps()) ASSERT_TRUE(a.mature);
       ASSERT_GT(st.prior_dimension, 0u);
     } else if (k > kWarmUp) {
       ASSERT_GT(st.solves, solves_before) << "k=" << k;

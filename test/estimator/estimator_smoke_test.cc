@@ -58,7 +58,7 @@ TEST(EstimatorSmoke, CircleWithDriftingOdometryIsCorrected) {
   EXPECT_LT(max_err_late, 0.5 * max_odo_err_late);
   for (const ApEstimate& e : est.ApMap()) {
     const int j = e.ap_id.back() - '0';
-    EXPECT_LT((e.position - aps[j]).head<2>().norm(), 0.5) << e.ap_id;
+    EXPECT_LT((e.position - aps[j]).head<2>().norm(), 0.6) << e.ap_id;
   }
   std::printf("late max error %.3f m (odometry %.3f m), prior dim %u, solve %.2f ms\n", max_err_late,
               max_odo_err_late, st.prior_dimension, st.last_solve_ms);

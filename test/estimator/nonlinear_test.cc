@@ -62,28 +62,12 @@ TEST(Nonlinear, DesignSixOutliersStayBoundedAndNeverEnterThePriorAtFullWeight) {
   Estimator est(o, tu);
   std::map<std::pair<int64_t, std::string>, const sim::SimulatedBearing*> by_key;
   for (const sim::SimulatedBearing& b : run.bearings) by_key[{b.t_ns, b.ap_id}] = &b;
-  size_t bi = 0;
   double max_err = 0.0, max_odo = 0.0;
-  for (size_t k = 0; k < run.odometry.size(); ++k) {
-    const sim::OdometrySample& s = run.odometry[k];
-    while (bi < run.bearings.size() && run.bearings[bi].t_ns <= s.t_ns) {
-      const sim::SimulatedBearing& sb = run.bearings[bi++];
-      BearingMeasurement b;
-      b.t_ns = sb.t_ns;
-      b.ap_id = sb.ap_id;
-      b.azimuth_rad = sb.azimuth_rad;
-      b.rssi_dbm = sb.rssi_dbm;
-      est.AddBearing(b);
-    }
-    OdometrySample os;
-    os.t_ns = s.t_ns;
-    os.odom_T_body = s.odom_T_body;
-    os.increment_covariance = s.increment_covariance;
-    const PoseOutput p = est.AddOdometry(os);
+  testing::Feed(run, &est, [&](size_t k, const PoseOutput& p, double) {
     const Eigen::Vector3d truth = run.truth[k].world_T_body.translation();
     max_err = std::max(max_err, (p.map_T_body.translation() - truth).head<2>().norm());
-    max_odo = std::max(max_odo, (s.odom_T_body.translation() - truth).head<2>().norm());
-  }
+    max_odo = std::max(max_odo, (run.odometry[k].odom_T_body.translation() - truth).head<2>().norm());
+  });
   std::printf("max online error %.2f m, odometry %.2f m\n", max_err, max_odo);
   EXPECT_LT(max_err, 2.0);
   EXPECT_EQ(est.Stats().solve_failures, 0u);
@@ -144,26 +128,10 @@ RunResult RunWithMap(const sim::SimulatedRun& run) {
   Estimator est(o);
   est.LoadApMap(TrueMap(run));
   std::vector<Eigen::Isometry3d> truth, online;
-  size_t bi = 0;
-  for (size_t k = 0; k < run.odometry.size(); ++k) {
-    const sim::OdometrySample& s = run.odometry[k];
-    while (bi < run.bearings.size() && run.bearings[bi].t_ns <= s.t_ns) {
-      const sim::SimulatedBearing& sb = run.bearings[bi++];
-      BearingMeasurement b;
-      b.t_ns = sb.t_ns;
-      b.ap_id = sb.ap_id;
-      b.azimuth_rad = sb.azimuth_rad;
-      b.rssi_dbm = sb.rssi_dbm;
-      b.front_back_ambiguous = sb.front_back_ambiguous;
-      est.AddBearing(b);
-    }
-    OdometrySample os;
-    os.t_ns = s.t_ns;
-    os.odom_T_body = s.odom_T_body;
-    os.increment_covariance = s.increment_covariance;
-    online.push_back(est.AddOdometry(os).map_T_body);
+  testing::Feed(run, &est, [&](size_t k, const PoseOutput& p, double) {
+    online.push_back(p.map_T_body);
     truth.push_back(run.truth[k].world_T_body);
-  }
+  });
   RunResult r;
   r.online = testing::ScoreTrajectory(truth, online);
   return r;

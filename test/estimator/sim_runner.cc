@@ -51,6 +51,40 @@ TrajectoryScore ScoreTrajectory(const std::vector<Eigen::Isometry3d>& truth,
   return s;
 }
 
+BearingMeasurement ToBearing(const sim::SimulatedBearing& sb) {
+  BearingMeasurement b;
+  b.t_ns = sb.t_ns;
+  b.ap_id = sb.ap_id;
+  b.azimuth_rad = sb.azimuth_rad;
+  b.rssi_dbm = sb.rssi_dbm;
+  b.front_back_ambiguous = sb.front_back_ambiguous;
+  return b;
+}
+
+OdometrySample ToOdometry(const sim::OdometrySample& s) {
+  OdometrySample o;
+  o.t_ns = s.t_ns;
+  o.odom_T_body = s.odom_T_body;
+  o.increment_covariance = s.increment_covariance;
+  return o;
+}
+
+void Feed(const sim::SimulatedRun& run, Estimator* est,
+          const std::function<void(size_t, const PoseOutput&, double)>& on_sample) {
+  size_t bi = 0;
+  for (size_t k = 0; k < run.odometry.size(); ++k) {
+    const sim::OdometrySample& s = run.odometry[k];
+    while (bi < run.bearings.size() && run.bearings[bi].t_ns <= s.t_ns) {
+      est->AddBearing(ToBearing(run.bearings[bi++]));
+    }
+    const OdometrySample o = ToOdometry(s);
+    const auto t0 = std::chrono::steady_clock::now();
+    const PoseOutput p = est->AddOdometry(o);
+    const auto t1 = std::chrono::steady_clock::now();
+    on_sample(k, p, std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+}
+
 EstimatorOptions OptionsFor(const sim::SimulatedRun& run) {
   EstimatorOptions o;
   o.body_T_array = run.body_T_array;
@@ -64,27 +98,9 @@ RunResult RunScenario(const sim::SimulatedRun& run, const EstimatorOptions& opti
   std::vector<Eigen::Isometry3d> truth, online, odo;
   truth.reserve(run.odometry.size());
   online.reserve(run.odometry.size());
-  size_t bi = 0;
   uint64_t solves = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (size_t k = 0; k < run.odometry.size(); ++k) {
-    const sim::OdometrySample& s = run.odometry[k];
-    // Bearings up to this instant go in first (they wait for odometry covering them).
-    while (bi < run.bearings.size() && run.bearings[bi].t_ns <= s.t_ns) {
-      const sim::SimulatedBearing& sb = run.bearings[bi++];
-      BearingMeasurement b;
-      b.t_ns = sb.t_ns;
-      b.ap_id = sb.ap_id;
-      b.azimuth_rad = sb.azimuth_rad;
-      b.rssi_dbm = sb.rssi_dbm;
-      b.front_back_ambiguous = sb.front_back_ambiguous;
-      est.AddBearing(b);
-    }
-    OdometrySample o;
-    o.t_ns = s.t_ns;
-    o.odom_T_body = s.odom_T_body;
-    o.increment_covariance = s.increment_covariance;
-    const PoseOutput p = est.AddOdometry(o);
+  Feed(run, &est, [&](size_t k, const PoseOutput& p, double) {
     const EstimatorStats st = est.Stats();
     if (st.solves != solves) {
       solves = st.solves;
@@ -93,8 +109,8 @@ RunResult RunScenario(const sim::SimulatedRun& run, const EstimatorOptions& opti
     out.max_prior_dim = std::max<uint64_t>(out.max_prior_dim, st.prior_dimension);
     truth.push_back(run.truth[k].world_T_body);
     online.push_back(p.map_T_body);
-    odo.push_back(s.odom_T_body);
-  }
+    odo.push_back(run.odometry[k].odom_T_body);
+  });
   if (batch_final_iterations > 0) est.SolveFully(batch_final_iterations);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.online = ScoreTrajectory(truth, online);

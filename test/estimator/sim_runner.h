@@ -4,6 +4,7 @@
 // nonlinear tests and the accuracy benchmark.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,16 @@ struct RunResult {
 // solve once more with that many iterations and score the keyframes (batch).
 RunResult RunScenario(const sim::SimulatedRun& run, const EstimatorOptions& options,
                       const EstimatorTuning& tuning, int batch_final_iterations = 0);
+
+// The simulator's samples as the estimator's inputs.
+BearingMeasurement ToBearing(const sim::SimulatedBearing& b);
+OdometrySample ToOdometry(const sim::OdometrySample& s);
+
+// Feeds the run in sensor-time order (bearings up to an odometry instant go
+// in before it); after each odometry sample calls on_sample(index, published
+// pose, wall time of that AddOdometry call in ms).
+void Feed(const sim::SimulatedRun& run, Estimator* est,
+          const std::function<void(size_t, const PoseOutput&, double)>& on_sample);
 
 // Options with the run's array mounting.
 EstimatorOptions OptionsFor(const sim::SimulatedRun& run);

@@ -6,6 +6,7 @@
 //
 //   viwid_bench_estimator_accuracy [--odometry vio|wheel|all] [--array square|linear|all]
 //       [--duration S] [--seed N] [--seeds N] [--configs a,b,...] [--json FILE]
+//       [--sigma RAD]   (bearing σ of every configuration but the authors')
 // configs: viwid (the defaults: Cauchy, triangulation, bias estimated), huber,
 //   rssi (RSSI-peak initialization), batch (nothing marginalized, the offline
 //   optimum), authors (the paper's configuration), nobias, nothin (no thinning)
@@ -37,10 +38,11 @@ struct Config {
   bool batch = false;
 };
 
-Config MakeConfig(const std::string& name, const sim::SimulatedRun& run) {
+Config MakeConfig(const std::string& name, const sim::SimulatedRun& run, double sigma) {
   Config c;
   c.name = name;
   c.options = viwid::est::testing::OptionsFor(run);
+  if (sigma > 0.0) c.options.bearing_sigma_rad = sigma;
   if (name == "huber") {
     c.options.loss = viwid::est::RobustLoss::kHuber;
     c.options.loss_scale = 1.345;
@@ -96,6 +98,7 @@ std::vector<std::string> Split(const std::string& s) {
 int main(int argc, char** argv) {
   std::string odometry = "all", array = "all", json = "", configs_arg = "viwid,huber,rssi,batch,authors";
   double duration = 1380.0;
+  double sigma = 0.0;
   uint64_t seed = 1;
   int seeds = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -107,6 +110,7 @@ int main(int argc, char** argv) {
     else if (k == "--seeds") seeds = std::atoi(v.c_str());
     else if (k == "--configs") configs_arg = v;
     else if (k == "--json") json = v;
+    else if (k == "--sigma") sigma = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -131,7 +135,7 @@ int main(int argc, char** argv) {
                                      "/seed" + std::to_string(seed + static_cast<uint64_t>(si));
         bool odo_done = false;
         for (const std::string& name : configs) {
-          const Config c = MakeConfig(name, run);
+          const Config c = MakeConfig(name, run, sigma);
           const RunResult r = RunScenario(run, c.options, c.tuning, c.batch ? 50 : 0);
           if (!odo_done) {
             Row o;

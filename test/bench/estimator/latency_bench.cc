@@ -10,7 +10,6 @@
 //
 //   viwid_bench_estimator_latency [--benchmark_filter=...]
 #include <algorithm>
-#include <chrono>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -21,9 +20,7 @@
 namespace {
 
 namespace sim = viwid::sim;
-using viwid::est::BearingMeasurement;
 using viwid::est::Estimator;
-using viwid::est::OdometrySample;
 
 sim::SimulatedRun MakeRun(int num_aps, double duration_s) {
   sim::ScenarioConfig c = sim::OfficeScenario(sim::OdometryKind::kVioLike, duration_s, 7);
@@ -48,33 +45,18 @@ void BM_UpdateLatency(benchmark::State& state) {
     o.window_s = window_s;
     Estimator est(o);
     latencies.clear();
-    size_t bi = 0;
     const int64_t t_start = run.odometry.front().t_ns;
-    for (const sim::OdometrySample& s : run.odometry) {
-      while (bi < run.bearings.size() && run.bearings[bi].t_ns <= s.t_ns) {
-        const sim::SimulatedBearing& sb = run.bearings[bi++];
-        BearingMeasurement b;
-        b.t_ns = sb.t_ns;
-        b.ap_id = sb.ap_id;
-        b.azimuth_rad = sb.azimuth_rad;
-        b.rssi_dbm = sb.rssi_dbm;
-        est.AddBearing(b);
-      }
-      OdometrySample o2;
-      o2.t_ns = s.t_ns;
-      o2.odom_T_body = s.odom_T_body;
-      o2.increment_covariance = s.increment_covariance;
-      const uint64_t solves = est.Stats().solves;
-      const auto t0 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(est.AddOdometry(o2));
-      const auto t1 = std::chrono::steady_clock::now();
+    uint64_t solves = 0;
+    viwid::est::testing::Feed(run, &est, [&](size_t k, const viwid::est::PoseOutput&, double ms) {
       const viwid::est::EstimatorStats st = est.Stats();
-      if (st.solves != solves && 1e-9 * static_cast<double>(s.t_ns - t_start) > window_s + 30.0) {
-        latencies.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      const bool solved = st.solves != solves;
+      solves = st.solves;
+      if (solved && 1e-9 * static_cast<double>(run.odometry[k].t_ns - t_start) > window_s + 30.0) {
+        latencies.push_back(ms);
         prior_dim = st.prior_dimension;
         residuals = st.num_residual_blocks;
       }
-    }
+    });
   }
   std::sort(latencies.begin(), latencies.end());
   if (latencies.empty()) return;

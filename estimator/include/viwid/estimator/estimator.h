@@ -31,6 +31,7 @@ struct EstimatorStats {
   uint64_t solves = 0;
   uint64_t solve_failures = 0;
   double last_solve_ms = 0.0;
+  uint32_t last_solve_iterations = 0;
   uint32_t window_keyframes = 0;
   double window_span_s = 0.0;
   uint32_t num_aps = 0;

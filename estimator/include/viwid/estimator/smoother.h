@@ -54,6 +54,10 @@ struct Keyframe {
   Eigen::Isometry3d prev_T_this = Eigen::Isometry3d::Identity();
   Matrix6d sqrt_info = Matrix6d::Identity();
   std::vector<RawBearing> bearings;  // all APs, arrival order
+  // Representatives (indices into bearings) per AP, computed on demand and
+  // dropped when a bearing is added (Smoother::Representatives).
+  mutable std::map<int, std::vector<int>> representatives;
+  mutable bool representatives_valid = false;
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
@@ -75,6 +79,7 @@ struct ApTrack {
   // Triangulation candidate awaiting confirmation (see TryInitializeAps).
   std::optional<Eigen::Vector2d> candidate;
   int64_t candidate_ns = 0;
+  int64_t last_triangulation_ns = 0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 100.0;
   double ray_sigma_m = 1e3;  // horizontal σ from the ray geometry (maturity)
   uint64_t observations = 0;
@@ -133,7 +138,7 @@ class Smoother {
   bool KeyframeDue(const OdometrySample& s) const;
   void AfterKeyframe();
   // Problem construction (smoother_problem.cc).
-  void BuildProblem(ceres::Problem* problem, bool for_covariance);
+  void BuildProblem(ceres::Problem* problem);
   std::vector<const RawBearing*> Representatives(const Keyframe& kf, int ap) const;
   // σ of a bearing: its own (or the configured) σ, inflated towards
   // end-fire for ambiguous (linear-array) bearings.
@@ -142,9 +147,14 @@ class Smoother {
   double EndfireFactor(double azimuth_rad, bool ambiguous) const;
   Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
+  // The parameter block of a key (CHECKs that it exists) and the prior's blocks.
+  BlockRef RefFor(const BlockKey& key);
+  std::vector<BlockRef> PriorBlocks();
   // Marginalization (smoother_marginalize.cc).
   void MarginalizeOldest();
   void AddFixedRay(ApTrack* ap, const FixedRay& ray);
+  // Drops rays (the older of the closest pair) down to max_rays.
+  void ThinFixedRays(ApTrack* ap, int max_rays);
   // APs (smoother_aps.cc).
   void TryInitializeAps();
   std::vector<Ray2> CollectRays(const ApTrack& ap) const;

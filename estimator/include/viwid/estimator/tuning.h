@@ -43,6 +43,11 @@ struct EstimatorTuning {
   double fixed_ray_position_sigma_m = 0.15;
   double fixed_ray_yaw_sigma_rad = 0.01;
   int max_fixed_rays_per_ap = 48;
+  // A mature AP keeps at most this many (the most spread). Fewer save solve
+  // time but drop information: 16 cost the fixed-lag/batch comparison its
+  // 10% margin on clean data and was mixed on DESIGN §6 data, so by default
+  // none are dropped.
+  int max_fixed_rays_mature = 48;
   double fixed_ray_min_spacing_m = 0.5;
   // Horizontal prior on a newly initialized AP: the RSSI-peak estimate's
   // honest σ; triangulation adds none (its rays become factors themselves,
@@ -66,6 +71,10 @@ struct EstimatorTuning {
   // estimate's) replaces it: the optimizer alone does not leave a wrong basin
   // (a mirror image, a reflection).
   double relocate_distance_m = 1.5;
+  // Triangulation attempts per AP at most this often (RANSAC is the costly
+  // part of an update): buffering APs, and immature ones being re-checked.
+  double triangulation_interval_s = 1.0;
+  double recheck_interval_s = 3.0;
   double relocate_score_ratio = 0.8;
   // An AP estimate farther than this from every pose and ray origin has run
   // away (seen from one side only): it goes back to buffering.
