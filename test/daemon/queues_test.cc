@@ -54,6 +54,22 @@ TEST(BoundedQueue, LowPriorityItemsLeaveTheLastQuarterFree) {
   EXPECT_TRUE(b.TryPush(2, 100, false));  // 350 <= 400
 }
 
+TEST(BoundedQueue, LowPriorityItemsReachAWaitingConsumerAtItsTimeoutAtTheLatest) {
+  // A low-priority push does not wake the consumer; the item is still found
+  // when the consumer's wait ends, in order with what follows.
+  BoundedQueue<int> q(100);
+  std::optional<int> got;
+  std::thread consumer([&] { got = q.Pop(std::chrono::milliseconds(200)); });
+  q.TryPush(1, 0, /*low_priority=*/true);
+  consumer.join();
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(*got, 1);
+  q.TryPush(2, 0, true);
+  q.TryPush(3);
+  EXPECT_EQ(*q.Pop(std::chrono::seconds(1)), 2);
+  EXPECT_EQ(*q.Pop(std::chrono::seconds(1)), 3);
+}
+
 TEST(BoundedQueue, PopTimesOutAndWakesOnPush) {
   BoundedQueue<int> q(2);
   EXPECT_FALSE(q.Pop(std::chrono::milliseconds(10)).has_value());

@@ -26,8 +26,13 @@ class BoundedQueue {
 
   // Appends unless the queue is full (by count or by bytes); never blocks.
   // A low-priority item only gets the first 3/4 of either bound, so under a
-  // flood the last quarter stays free for high-priority items.
+  // flood the last quarter stays free for high-priority items; and it does
+  // not wake the consumer (unless 64 items are waiting): it is taken with the
+  // next high-priority item or at the consumer's Pop timeout. Every wake-up is
+  // a context switch, which at hundreds of CSI packets per second is most of
+  // the daemon's CPU.
   bool TryPush(T item, size_t bytes = 0, bool low_priority = false) {
+    bool wake = true;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       const size_t cap = low_priority ? capacity_ - capacity_ / 4 : capacity_;
@@ -36,8 +41,9 @@ class BoundedQueue {
       if (max_bytes != 0 && !items_.empty() && bytes_ + bytes > max_bytes) return false;
       items_.emplace_back(std::move(item), bytes);
       bytes_ += bytes;
+      wake = !low_priority || items_.size() >= kWakeBatch;
     }
-    ready_.notify_one();
+    if (wake) ready_.notify_one();
     return true;
   }
 
@@ -75,6 +81,7 @@ class BoundedQueue {
     return std::optional<T>(std::move(front.first));
   }
 
+  static constexpr size_t kWakeBatch = 64;
   const size_t capacity_;
   const size_t max_bytes_;
   mutable std::mutex mutex_;
