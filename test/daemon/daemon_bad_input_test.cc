@@ -140,10 +140,10 @@ TEST(DaemonBadInput, EveryKindIsRejectedByReasonAndTheDaemonStaysCorrect) {
   EXPECT_EQ(MapValue(s->received(), "odometry"), 12u);
   EXPECT_EQ(MapValue(s->received(), "csi"), 0u);
 
-  // Still correct: every good odometry gets its pose.
+  // Still correct: every good odometry gets its pose. (Poses of the first
+  // ten may still be on their way: status does not wait for the estimator.)
   int received = 0;
-  while (sub.Receive(std::chrono::milliseconds(0))) {
-  }
+  const int64_t first_new = t + 10 * kMs;
   for (int i = 0; i < 50; ++i) {
     t += 10 * kMs;
     ASSERT_TRUE(p.Send(OdometryAt(t, 0.1 + 0.01 * i, 0, 0)));
@@ -156,8 +156,9 @@ TEST(DaemonBadInput, EveryKindIsRejectedByReasonAndTheDaemonStaysCorrect) {
     v1::PoseEstimate pe;
     ASSERT_TRUE(pe.ParseFromString(m->second));
     EXPECT_GT(pe.timestamp_ns(), last_t);
-    EXPECT_TRUE(std::isfinite(pe.pose().position().x()));
     last_t = pe.timestamp_ns();
+    if (pe.timestamp_ns() < first_new) continue;
+    EXPECT_TRUE(std::isfinite(pe.pose().position().x()));
     ++received;
   }
   EXPECT_EQ(received, 50);

@@ -58,7 +58,9 @@ TEST(DaemonLoad, SubscriberThatNeverReadsDoesNotSlowTheDaemon) {
   fo.csi = true;
   const Feed feed = MakeFeed(fo);
   DaemonProcess d;
-  d.SetConfig(MatchingConfigText(feed.run) + "endpoints { publish_hwm: 100 }\n");
+  // The default publish_hwm (1000): the stuck subscriber's share fills after
+  // 1000 messages, the good one never gets near it.
+  d.SetConfig(MatchingConfigText(feed.run));
   std::string error;
   ASSERT_TRUE(d.Start(&error)) << error;
   // The stuck one: subscribes to everything, tiny buffers, never reads.
@@ -75,6 +77,15 @@ TEST(DaemonLoad, SubscriberThatNeverReadsDoesNotSlowTheDaemon) {
   // Nothing backed up inside the daemon: ZeroMQ dropped for the stuck one only.
   EXPECT_EQ(SumWithPrefix(s->dropped(), ""), 0u) << s->DebugString();
   EXPECT_GT(MapValue(s->counters(), "published/bearing"), 500u);
+  // And the stuck one really fell behind: ZeroMQ dropped most for it.
+  size_t stuck_got = 0;
+  while (stuck.Receive(std::chrono::milliseconds(100))) ++stuck_got;
+  uint64_t published = 0;
+  for (const auto& [k, v] : s->counters()) {
+    if (k.rfind("published/", 0) == 0) published += v;
+  }
+  std::cout << "stuck subscriber got " << stuck_got << " of " << published << std::endl;
+  EXPECT_LT(stuck_got, published / 2);
   EXPECT_EQ(d.Terminate(std::chrono::seconds(2)), 0);
 }
 

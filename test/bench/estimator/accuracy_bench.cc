@@ -6,7 +6,8 @@
 //
 //   viwid_bench_estimator_accuracy [--odometry vio|wheel|all] [--array square|linear|all]
 //       [--duration S] [--seed N] [--seeds N] [--configs a,b,...] [--json FILE]
-//       [--sigma RAD]   (bearing σ of every configuration but the authors')
+//       [--set key=value,...]   (overrides for every configuration but the authors';
+//                                bench_config.cc lists the keys)
 // configs: viwid (the defaults: Cauchy, triangulation, bias estimated), huber,
 //   rssi (RSSI-peak initialization), batch (nothing marginalized, the offline
 //   optimum), authors (the paper's configuration), nobias, nothin (no thinning)
@@ -19,62 +20,22 @@
 #include <string>
 #include <vector>
 
+#include "bench_config.h"
 #include "sim_runner.h"
 
 namespace {
 
-using viwid::est::EstimatorOptions;
-using viwid::est::EstimatorTuning;
+using viwid::est::bench::ApplyOverrides;
+using viwid::est::bench::Config;
+using viwid::est::bench::MakeConfig;
 using viwid::est::testing::Percentile;
 using viwid::est::testing::RunResult;
 using viwid::est::testing::RunScenario;
 using viwid::est::testing::TrajectoryScore;
 namespace sim = viwid::sim;
 
-struct Config {
-  std::string name;
-  EstimatorOptions options;
-  EstimatorTuning tuning;
-  bool batch = false;
-};
-
-Config MakeConfig(const std::string& name, const sim::SimulatedRun& run, double sigma) {
-  Config c;
-  c.name = name;
-  c.options = viwid::est::testing::OptionsFor(run);
-  if (sigma > 0.0) c.options.bearing_sigma_rad = sigma;
-  if (name == "huber") {
-    c.options.loss = viwid::est::RobustLoss::kHuber;
-    c.options.loss_scale = 1.345;
-  } else if (name == "rssi") {
-    c.options.ap_init = viwid::est::ApInitMethod::kRssiPeak;
-  } else if (name == "batch") {
-    c.options.batch = true;
-    c.batch = true;
-  } else if (name == "nobias") {
-    c.options.ap_bias_sigma_rad = 0.0;
-  } else if (name == "nothin") {
-    c.options.thin_bearings_per_keyframe = false;
-  } else if (name == "authors") {
-    // The paper's GTSAM configuration as re-run in DESIGN §6: σ 32°, Huber
-    // 1.345, RSSI-peak initialization with a 1 m AP prior, every bearing,
-    // no gate, no maturity, 60 s fixed lag.
-    c.options.bearing_sigma_rad = 32.0 * M_PI / 180.0;
-    c.options.loss = viwid::est::RobustLoss::kHuber;
-    c.options.loss_scale = 1.345;
-    c.options.ap_init = viwid::est::ApInitMethod::kRssiPeak;
-    c.options.window_s = 60.0;
-    c.options.gate_rad = M_PI;
-    c.options.thin_bearings_per_keyframe = false;
-    c.options.ap_bias_sigma_rad = 0.0;
-    c.tuning.ap_xy_prior_sigma_m = 1.0;
-    c.tuning.maturity_sigma_m = 0.0;
-    c.tuning.prior_inlier_sigmas = 1e9;
-  }
-  return c;
-}
-
 struct Row {
+  std::string family;  // scenario without the seed
   std::string scenario, config;
   TrajectoryScore s;
   double ap_med = 0, ap_max = 0;
@@ -93,12 +54,53 @@ std::vector<std::string> Split(const std::string& s) {
   return out;
 }
 
+// Per scenario family and configuration over the seeds: the median of the
+// per-seed figures, the worst seed, and how many seeds are worse than
+// odometry alone (median or p90) — the robustness bar.
+void PrintSeedSummary(const std::vector<Row>& rows) {
+  std::map<std::string, const Row*> odometry;  // by scenario
+  for (const Row& r : rows) {
+    if (r.config == "odometry") odometry[r.scenario] = &r;
+  }
+  std::map<std::pair<std::string, std::string>, std::vector<const Row*>> groups;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const Row& r : rows) {
+    const auto key = std::make_pair(r.family, r.config);
+    if (groups.find(key) == groups.end()) order.push_back(key);
+    groups[key].push_back(&r);
+  }
+  std::printf(
+      "\n| scenario | config | seeds | median of medians m | median of p90 m | worst median / p90 m | "
+      "median aligned m | median yaw ° | seeds worse than odometry (median / p90) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& key : order) {
+    const std::vector<const Row*>& g = groups[key];
+    std::vector<double> med, p90, al, yaw;
+    int worse_med = 0, worse_p90 = 0;
+    for (const Row* r : g) {
+      med.push_back(r->s.median_xy_m);
+      p90.push_back(r->s.p90_xy_m);
+      al.push_back(r->s.median_xy_aligned_m);
+      yaw.push_back(r->s.median_yaw_deg);
+      const Row* o = odometry[r->scenario];
+      if (o != nullptr && r->config != "odometry") {
+        worse_med += r->s.median_xy_m > o->s.median_xy_m ? 1 : 0;
+        worse_p90 += r->s.p90_xy_m > o->s.p90_xy_m ? 1 : 0;
+      }
+    }
+    std::printf("| %s | %s | %zu | %.2f | %.2f | %.2f / %.2f | %.2f | %.2f | %d / %d |\n", key.first.c_str(),
+                key.second.c_str(), g.size(), Percentile(med, 0.5), Percentile(p90, 0.5),
+                Percentile(med, 1.0), Percentile(p90, 1.0), Percentile(al, 0.5), Percentile(yaw, 0.5),
+                worse_med, worse_p90);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string odometry = "all", array = "all", json = "", configs_arg = "viwid,huber,rssi,batch,authors";
   double duration = 1380.0;
-  double sigma = 0.0;
+  std::string overrides;
   uint64_t seed = 1;
   int seeds = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -110,7 +112,7 @@ int main(int argc, char** argv) {
     else if (k == "--seeds") seeds = std::atoi(v.c_str());
     else if (k == "--configs") configs_arg = v;
     else if (k == "--json") json = v;
-    else if (k == "--sigma") sigma = std::atof(v.c_str());
+    else if (k == "--set") overrides = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -131,14 +133,16 @@ int main(int argc, char** argv) {
         sim::ScenarioConfig sc = sim::OfficeScenario(ok, duration, seed + static_cast<uint64_t>(si));
         sc.SetArray(ak);
         const sim::SimulatedRun run = sim::Simulate(sc);
-        const std::string scenario = std::string(sim::ToString(ok)) + "/" + sim::ToString(ak) +
-                                     "/seed" + std::to_string(seed + static_cast<uint64_t>(si));
+        const std::string family = std::string(sim::ToString(ok)) + "/" + sim::ToString(ak);
+        const std::string scenario = family + "/seed" + std::to_string(seed + static_cast<uint64_t>(si));
         bool odo_done = false;
         for (const std::string& name : configs) {
-          const Config c = MakeConfig(name, run, sigma);
+          Config c = MakeConfig(name, run);
+          if (name != "authors") ApplyOverrides(overrides, &c);
           const RunResult r = RunScenario(run, c.options, c.tuning, c.batch ? 50 : 0);
           if (!odo_done) {
             Row o;
+            o.family = family;
             o.scenario = scenario;
             o.config = "odometry";
             o.s = r.odometry;
@@ -146,6 +150,7 @@ int main(int argc, char** argv) {
             odo_done = true;
           }
           Row row;
+          row.family = family;
           row.scenario = scenario;
           row.config = name;
           row.s = c.batch ? r.keyframes : r.online;
@@ -174,6 +179,7 @@ int main(int argc, char** argv) {
                 r.s.median_xy_aligned_m, r.s.p90_xy_aligned_m, r.s.median_yaw_deg, r.aps, r.ap_med,
                 r.ap_max, r.solve_med, r.solve_p99, static_cast<unsigned long long>(r.failures));
   }
+  PrintSeedSummary(rows);
   if (!json.empty()) {
     std::ofstream f(json);
     f << "[\n";

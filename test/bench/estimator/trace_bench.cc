@@ -1,0 +1,154 @@
+// viwid_bench_estimator_trace: one simulated office run through the
+// Estimator with a time series for diagnosis (not run by ctest).
+//
+// Every --step seconds one CSV row: the online pose error, the odometry's,
+// the yaw errors, and per AP its state (0 buffering, 1 immature, 2 mature,
+// 3 dormant), horizontal error and its x/y components, the estimated and the
+// true bias, the ray-geometry σ, the number of fixed rays and of window
+// representatives, and the share of its bearings in the last step that were
+// in a bad stretch (simulator truth). AP life-cycle events (initialized,
+// mature, demoted, moved by more than 0.5 m in one step) go to stderr.
+//
+//   viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]
+//       [--seed N] [--duration S] [--config NAME] [--set key=value,...]
+//       [--step S] [--out FILE.csv]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "bench_config.h"
+#include "sim_runner.h"
+#include "viwid/estimator/smoother.h"
+
+namespace {
+
+namespace sim = viwid::sim;
+namespace est = viwid::est;
+
+double YawError(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& estimate) {
+  const Eigen::Matrix3d R = truth.linear().transpose() * estimate.linear();
+  return std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI;
+}
+
+int StateCode(const est::ApTrack& a) {
+  switch (a.state) {
+    case est::ApState::kBuffering: return 0;
+    case est::ApState::kActive: return a.mature ? 2 : 1;
+    case est::ApState::kDormant: return 3;
+  }
+  return -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv";
+  double duration = 1380.0, step = 1.0;
+  uint64_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--odometry") odometry = v;
+    else if (k == "--array") array = v;
+    else if (k == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (k == "--duration") duration = std::atof(v.c_str());
+    else if (k == "--config") config = v;
+    else if (k == "--set") overrides = v;
+    else if (k == "--step") step = std::atof(v.c_str());
+    else if (k == "--out") out = v;
+    else {
+      std::fprintf(stderr, "unknown option %s\noverride keys:\n%s", k.c_str(),
+                   est::bench::OverrideKeys().c_str());
+      return 2;
+    }
+  }
+  sim::ScenarioConfig sc = sim::OfficeScenario(
+      odometry == "wheel" ? sim::OdometryKind::kWheelLike : sim::OdometryKind::kVioLike, duration, seed);
+  if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
+  const sim::SimulatedRun run = sim::Simulate(sc);
+  est::bench::Config c = est::bench::MakeConfig(config, run);
+  est::bench::ApplyOverrides(overrides, &c);
+  est::Estimator e(c.options, c.tuning);
+
+  std::ofstream f(out);
+  f << "t,x,y,err,odo_err,yaw_err,odo_yaw_err";
+  for (size_t i = 0; i < run.aps.size(); ++i) {
+    for (const char* col : {"state", "err", "dx", "dy", "bias", "true_bias", "sigma", "rays", "reps", "bad"}) {
+      f << ",ap" << i << "_" << col;
+    }
+  }
+  f << "\n";
+  const int64_t t0 = run.odometry.front().t_ns;
+  double next = 0.0;
+  std::vector<int> last_state(run.aps.size(), -1);
+  std::vector<Eigen::Vector2d> last_xy(run.aps.size(), Eigen::Vector2d::Zero());
+  std::vector<int> bad(run.aps.size(), 0), total(run.aps.size(), 0);
+  size_t scanned = 0;
+  std::vector<double> err, odo;
+  est::testing::Feed(run, &e, [&](size_t k, const est::PoseOutput& p, double) {
+    const Eigen::Isometry3d& truth = run.truth[k].world_T_body;
+    err.push_back((p.map_T_body.translation() - truth.translation()).head<2>().norm());
+    odo.push_back((run.odometry[k].odom_T_body.translation() - truth.translation()).head<2>().norm());
+    const double t = 1e-9 * static_cast<double>(run.odometry[k].t_ns - t0);
+    for (; scanned < run.bearings.size() && run.bearings[scanned].t_ns <= run.odometry[k].t_ns; ++scanned) {
+      const sim::SimulatedBearing& b = run.bearings[scanned];
+      ++total[b.ap_index];
+      bad[b.ap_index] += b.in_bad_stretch ? 1 : 0;
+    }
+    if (t < next) return;
+    next += step;
+    f << t << "," << truth.translation().x() << "," << truth.translation().y() << "," << err.back() << ","
+      << odo.back() << "," << YawError(truth, p.map_T_body) << ","
+      << YawError(truth, run.odometry[k].odom_T_body);
+    std::vector<int> reps(run.aps.size(), 0);
+    const est::Smoother& s = e.smoother();
+    for (const est::Keyframe& kf : s.keyframes()) {
+      std::vector<bool> seen(run.aps.size(), false);
+      for (const est::RawBearing& b : kf.bearings) {
+        const std::string& id = s.aps()[b.ap].id;
+        for (size_t i = 0; i < run.aps.size(); ++i) {
+          if (run.aps[i].id == id && !seen[i]) {
+            seen[i] = true;
+            ++reps[i];
+          }
+        }
+      }
+    }
+    for (size_t i = 0; i < run.aps.size(); ++i) {
+      const est::ApTrack* a = nullptr;
+      for (const est::ApTrack& t2 : s.aps()) {
+        if (t2.id == run.aps[i].id) a = &t2;
+      }
+      const double bad_share = total[i] > 0 ? static_cast<double>(bad[i]) / total[i] : 0.0;
+      bad[i] = total[i] = 0;
+      if (a == nullptr) {
+        f << ",-1,nan,nan,nan,nan," << run.aps[i].bias_rad * 180.0 / M_PI << ",nan,0,0," << bad_share;
+        continue;
+      }
+      const Eigen::Vector2d xy(a->x[0], a->x[1]);
+      const Eigen::Vector2d d = xy - run.aps[i].position.head<2>();
+      const int state = StateCode(*a);
+      f << "," << state << "," << d.norm() << "," << d.x() << "," << d.y() << "," << a->bias * 180.0 / M_PI
+        << "," << run.aps[i].bias_rad * 180.0 / M_PI << "," << a->ray_sigma_m << "," << a->fixed_rays.size()
+        << "," << reps[i] << "," << bad_share;
+      if (state != last_state[i]) {
+        std::fprintf(stderr, "t=%7.1f AP%zu state %d -> %d, error %.2f m, sigma %.2f m\n", t, i, last_state[i],
+                     state, d.norm(), a->ray_sigma_m);
+      } else if (state > 0 && (xy - last_xy[i]).norm() > 0.5) {
+        std::fprintf(stderr, "t=%7.1f AP%zu moved %.2f m, error %.2f m\n", t, i, (xy - last_xy[i]).norm(),
+                     d.norm());
+      }
+      last_state[i] = state;
+      last_xy[i] = xy;
+    }
+    f << "\n";
+  });
+  const est::EstimatorStats st = e.Stats();
+  std::printf("online median %.3f p90 %.3f | odometry median %.3f p90 %.3f | gated %llu solves %llu\n",
+              est::testing::Percentile(err, 0.5), est::testing::Percentile(err, 0.9),
+              est::testing::Percentile(odo, 0.5), est::testing::Percentile(odo, 0.9),
+              static_cast<unsigned long long>(st.bearings_gated), static_cast<unsigned long long>(st.solves));
+  return 0;
+}
