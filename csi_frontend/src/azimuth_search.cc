@@ -2,12 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace viwid::csi {
 
-AzimuthSearch::AzimuthSearch(const ArrayGeometry& array, double grid_step_rad,
-                             double tolerance_rad)
+AzimuthSearch::AzimuthSearch(const ArrayGeometry& array, double grid_step_rad, double tolerance_rad)
     : array_(array), step_(grid_step_rad), tolerance_(tolerance_rad) {
+  // The grid holds one steering vector per cell: refuse steps that would make
+  // it empty, infinite or enormous (the config checker gives the user-facing
+  // message; this guards direct library use).
+  if (!(std::isfinite(grid_step_rad) && grid_step_rad >= 1e-4 && grid_step_rad <= 0.5)) {
+    throw std::invalid_argument("AzimuthSearch: grid step must be in [1e-4, 0.5] rad");
+  }
   const double c = array.search_center_rad(), hw = array.search_half_width_rad();
   full_circle_ = hw >= kPi - 1e-12;
   lo_ = c - hw;
@@ -23,7 +29,8 @@ AzimuthSearch::AzimuthSearch(const ArrayGeometry& array, double grid_step_rad,
 }
 
 void AzimuthSearch::EnsureWavelength(double wavelength_m) {
-  if (steering_.size() != 0 && std::abs(wavelength_m - cached_wavelength_) <= 1e-12 * wavelength_m) {
+  if (steering_.size() != 0 &&
+      std::abs(wavelength_m - cached_wavelength_) <= 1e-12 * wavelength_m) {
     return;
   }
   steering_ = array_.SteeringMatrix(grid_, wavelength_m);

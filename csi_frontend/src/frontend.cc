@@ -31,6 +31,9 @@ std::string ValidateFrontendOptions(const FrontendOptions& o) {
   if (o.min_window_packets < 1 || o.min_window_packets > o.max_window_packets) {
     return "min_window_packets must be in 1..max_window_packets";
   }
+  // Each transmitter keeps a ring of per-packet covariances (and, for 2D-FFT,
+  // the packets' CSI) this long.
+  if (o.max_window_packets > 100000) return "max_window_packets must be <= 100000";
   if (!std::isfinite(o.emit_rate_hz) || o.emit_rate_hz > 1e6) return "emit_rate_hz must be finite";
   if (!std::isfinite(o.min_rssi_dbm)) return "min_rssi_dbm must be finite";
   if (o.max_transmitters < 1 || o.max_transmitters > 100000) {
@@ -39,7 +42,9 @@ std::string ValidateFrontendOptions(const FrontendOptions& o) {
   if (!(o.transmitter_idle_s >= 0.0)) return "transmitter_idle_s must be >= 0";
   if (o.recompute_every < 1) return "recompute_every must be >= 1";
   const EstimatorOptions& e = o.estimator;
-  if (!(e.grid_step_rad > 0.0) || e.grid_step_rad > 0.5) return "grid_step_rad must be in (0, 0.5]";
+  // One steering vector per grid cell: below 1e-4 rad the grid grows without use.
+  if (!(e.grid_step_rad >= 1e-4) || e.grid_step_rad > 0.5)
+    return "grid_step_rad must be in [1e-4, 0.5]";
   if (!(e.refine_tolerance_rad > 0.0) || e.refine_tolerance_rad > e.grid_step_rad) {
     return "refine_tolerance_rad must be in (0, grid_step_rad]";
   }
@@ -67,7 +72,7 @@ struct Frontend::Transmitter {
   size_t size = 0;
   Eigen::MatrixXcd sum;
   double rssi_sum = 0.0;
-  int updates = 0;          // since the last full recomputation
+  int updates = 0;  // since the last full recomputation
   std::deque<CsiMatrix> csi;
   int64_t last_t_ns = 0;
   bool has_packet = false;
@@ -202,8 +207,8 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
     return reject(PacketResult::kTimestampNotIncreasing);
   }
   const int m = array_.num_antennas();
-  if (tx->size > 0 && (info.center_frequency_hz != tx->center_frequency_hz ||
-                       info.bandwidth != tx->bandwidth)) {
+  if (tx->size > 0 &&
+      (info.center_frequency_hz != tx->center_frequency_hz || info.bandwidth != tx->bandwidth)) {
     tx->Clear(m);  // a different channel: old covariances do not apply
     ++counters_.window_resets;
   }

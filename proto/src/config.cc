@@ -100,6 +100,17 @@ class Checker {
   void AtLeast(const std::string& path, uint64_t v, uint64_t min) {
     if (v < min) Fail(path, "must be >= " + std::to_string(min));
   }
+  void AtMost(const std::string& path, uint64_t v, uint64_t max) {
+    if (v > max) Fail(path, "must be <= " + std::to_string(max));
+  }
+  // [min, max]: for values whose extremes would allocate without bound.
+  void Between(const std::string& path, double v, double min, double max) {
+    if (!(std::isfinite(v) && v >= min && v <= max)) {
+      std::ostringstream range;
+      range << "must be between " << min << " and " << max;
+      Fail(path, range.str());
+    }
+  }
   void Endpoint(const std::string& path, const std::string& v) {
     if (!v.empty() && v.find("://") == std::string::npos) {
       Fail(path, "'" + v + "' is not a ZeroMQ endpoint (transport://address)");
@@ -159,7 +170,11 @@ void CheckFrontend(const v1::FrontendConfig& f, Checker* c) {
              std::max<uint32_t>(f.min_window_packets(), 1));
   c->Positive("frontend.emit_rate_hz", f.emit_rate_hz());
   c->Finite("frontend.min_rssi_dbm", f.min_rssi_dbm());
-  c->Positive("frontend.grid_step_rad", f.grid_step_rad());
+  // The azimuth grid holds 2 pi / step steering vectors per array: 1e-4 rad
+  // is ~63k (a few MB), far finer than any refinement needs.
+  c->Between("frontend.grid_step_rad", f.grid_step_rad(), 1e-4, 0.5);
+  // The 2D-FFT baseline keeps a delay profile per packet of the window.
+  c->AtMost("frontend.max_window_packets", f.max_window_packets(), 100000);
   c->AtLeast("frontend.max_aps", f.max_aps(), 1);
 }
 

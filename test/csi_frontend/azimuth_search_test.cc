@@ -1,8 +1,10 @@
 #include "viwid/csi/azimuth_search.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
 
 namespace viwid::csi {
 namespace {
@@ -19,7 +21,8 @@ void CheckAgainstBruteForce(const ArrayGeometry& array, int sources, uint64_t se
     Eigen::MatrixXcd w = Eigen::MatrixXcd::Zero(array.num_antennas(), 1);
     for (int k = 0; k < sources; ++k) {
       const double az = array.search_center_rad() + array.search_half_width_rad() * uni(rng);
-      w.col(0) += (k == 0 ? 1.0 : 0.3) * std::complex<double>(uni(rng), uni(rng)) * array.Steering(az, lambda);
+      w.col(0) += (k == 0 ? 1.0 : 0.3) * std::complex<double>(uni(rng), uni(rng)) *
+                  array.Steering(az, lambda);
     }
     const double got = search.Maximize(w, lambda);
     // Brute force: 0.05 deg scan, then 0.00005 deg around its best.
@@ -69,6 +72,13 @@ TEST(AzimuthSearch, GridCoversTheRange) {
   EXPECT_EQ(linear.grid().size(), 181u);
   EXPECT_NEAR(linear.grid().front(), -kPi / 2, 1e-12);
   EXPECT_NEAR(linear.grid().back(), kPi / 2, 1e-12);
+}
+
+TEST(AzimuthSearch, RefusesGridStepsThatWouldMakeTheGridEmptyOrHuge) {
+  const ArrayGeometry array = ArrayGeometry::Square19mm();
+  for (double step : {0.0, -0.01, 1e-9, 2.0, std::nan("")}) {
+    EXPECT_THROW(AzimuthSearch(array, step, 1e-6), std::invalid_argument) << step;
+  }
 }
 
 TEST(AzimuthSearch, WrapsAroundPlusMinus180) {

@@ -62,12 +62,14 @@ TEST_F(FrontendTest, WindowBoundedInTimeAndPackets) {
   o.max_window_packets = 20;
   Frontend f(o, array_);
   std::optional<Bearing> last;
-  for (int i = 0; i < 100; ++i) last = f.AddPacket(Packet(1'000'000'000LL + i * 10'000'000LL)).bearing;
+  for (int i = 0; i < 100; ++i)
+    last = f.AddPacket(Packet(1'000'000'000LL + i * 10'000'000LL)).bearing;
   ASSERT_TRUE(last);
   EXPECT_EQ(last->packet_count, 20);  // the packet bound
   o.max_window_packets = 1000;
   Frontend g(o, array_);
-  for (int i = 0; i < 100; ++i) last = g.AddPacket(Packet(1'000'000'000LL + i * 10'000'000LL)).bearing;
+  for (int i = 0; i < 100; ++i)
+    last = g.AddPacket(Packet(1'000'000'000LL + i * 10'000'000LL)).bearing;
   ASSERT_TRUE(last);
   EXPECT_EQ(last->packet_count, 50);  // 0.5 s at 100 packets/s
 }
@@ -79,7 +81,8 @@ TEST_F(FrontendTest, TimestampRule) {
     o.timestamp = rule;
     Frontend f(o, array_);
     std::optional<Bearing> b;
-    for (int i = 0; i < 80; ++i) b = f.AddPacket(Packet(2'000'000'000LL + i * 10'000'000LL)).bearing;
+    for (int i = 0; i < 80; ++i)
+      b = f.AddPacket(Packet(2'000'000'000LL + i * 10'000'000LL)).bearing;
     ASSERT_TRUE(b);
     const int64_t last = 2'000'000'000LL + 79 * 10'000'000LL;
     const int64_t first = last - 49 * 10'000'000LL;  // 50 packets in the 0.5 s window
@@ -187,6 +190,11 @@ TEST(FrontendOptions, ValidationAndConstructorRejection) {
   EXPECT_NE(ValidateFrontendOptions(o), "");
   o = FrontendOptions{};
   o.estimator.grid_step_rad = -1;
+  EXPECT_NE(ValidateFrontendOptions(o), "");
+  o.estimator.grid_step_rad = 1e-9;  // a grid of 6e9 steering vectors
+  EXPECT_NE(ValidateFrontendOptions(o), "");
+  o = FrontendOptions{};
+  o.max_window_packets = 1 << 30;
   EXPECT_NE(ValidateFrontendOptions(o), "");
 }
 
