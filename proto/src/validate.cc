@@ -87,6 +87,7 @@ bool IsValidIdentifier(std::string_view id, size_t max_chars) {
   for (char c : id) {
     const auto u = static_cast<unsigned char>(c);
     if (u < 0x20 || u > 0x7e) return false;
+    if (c == ',') return false;  // ids are CSV fields in exports (ap_id,x,y,z)
   }
   return true;
 }

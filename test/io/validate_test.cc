@@ -116,6 +116,7 @@ TEST(ValidateTest, Identifiers) {
   EXPECT_FALSE(IsValidIdentifier(" ap", 64));
   EXPECT_FALSE(IsValidIdentifier("ap ", 64));
   EXPECT_FALSE(IsValidIdentifier("a\nb", 64));
+  EXPECT_FALSE(IsValidIdentifier("ap,1", 64));  // would break the CSV exports
   EXPECT_FALSE(IsValidIdentifier("caf\xc3\xa9", 64));
   EXPECT_FALSE(IsValidIdentifier(std::string("a\0b", 3), 64));
 }

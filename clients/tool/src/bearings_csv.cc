@@ -56,7 +56,7 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
       throw InputError(name, lineno, "time '" + f[0] + "' is not a positive number of seconds");
     }
     if (!io::IsValidIdentifier(f[1], limits.max_identifier_chars)) {
-      throw InputError(name, lineno, "ap_id '" + f[1] + "' is not 1..64 printable characters");
+      throw InputError(name, lineno, "ap_id '" + f[1] + "' is not 1..64 printable characters without a comma");
     }
     b.ap_id = f[1];
     if (!ParseFiniteDouble(f[2], &b.azimuth_rad)) {

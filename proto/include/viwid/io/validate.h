@@ -113,8 +113,10 @@ uint32_t FftSize(v1::Bandwidth bandwidth);
 // table that does not exist at that bandwidth (e.g. VHT80 data tones at 20 MHz).
 uint32_t StandardTableSize(v1::SubcarrierTable table, v1::Bandwidth bandwidth);
 
-// True if `id` is 1..max_chars printable ASCII (0x20..0x7e) with no leading or
-// trailing space. Used for MACs, receiver ids and frame ids.
+// True if `id` is 1..max_chars printable ASCII (0x20..0x7e) other than ','
+// with no leading or trailing space. Used for MACs, receiver ids and frame
+// ids. The comma is refused because ids are written unquoted as CSV fields
+// (AP map exports, bearings CSV), where it would shift every column.
 bool IsValidIdentifier(std::string_view id, size_t max_chars);
 
 Validation ValidateCsiPacket(const v1::CsiPacket& msg, const ValidationLimits& limits = {});
