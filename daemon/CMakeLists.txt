@@ -16,7 +16,9 @@ add_library(viwid_daemon STATIC
   src/shared_state.cc
   src/status_builder.cc
   src/time_ordering.cc
-  src/translate.cc)
+  src/translate.cc
+  src/zap_handler.cc
+  src/zap_protocol.cc)
 target_include_directories(viwid_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -58,6 +58,7 @@ set(VIWID_PYTHON_PROTO_DIR ${VIWID_PY_OUT} PARENT_SCOPE)
 # Shared helpers: recording reader/writer, input validators, configuration.
 add_library(viwid_io STATIC
   src/config.cc
+  src/curve_keys.cc
   src/map_file.cc
   src/paths.cc
   src/recording_reader.cc

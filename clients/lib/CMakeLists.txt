@@ -4,6 +4,7 @@
 #   find_package(viwid REQUIRED)  target_link_libraries(app PRIVATE viwid::client)
 add_library(viwid_client STATIC
   src/control.cc
+  src/curve_keys.cc
   src/endpoints.cc
   src/publisher.cc
   src/socket_util.cc

@@ -19,6 +19,7 @@ add_library(viwid_tool_core STATIC
   src/cmd_calibrate.cc
   src/cmd_eval.cc
   src/cmd_import.cc
+  src/cmd_keygen.cc
   src/cmd_map.cc
   src/cmd_record.cc
   src/cmd_replay.cc

@@ -1,11 +1,12 @@
 #include "viwid/daemon/daemon.h"
 
+#include <glog/logging.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <thread>
-
-#include <glog/logging.h>
 #include <zmq.hpp>
 
 #include "control_loop.h"
@@ -19,6 +20,9 @@
 #include "viwid/daemon/notifier.h"
 #include "viwid/daemon/pipeline.h"
 #include "viwid/daemon/translate.h"
+#include "viwid/daemon/zap_protocol.h"
+#include "viwid/io/curve_keys.h"
+#include "zap_handler.h"
 
 namespace viwid::daemon {
 
@@ -42,6 +46,10 @@ int64_t UnixNowNs() {
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
+
+// ZMQ_ZAP_ENFORCE_DOMAIN, a draft option of libzmq (zmq.h declares it only
+// under ZMQ_BUILD_DRAFT_API; Debian's libzmq5 accepts it).
+constexpr int kZmqZapEnforceDomain = 93;
 
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -72,12 +80,10 @@ class Daemon::Impl {
   }
 
   bool Start(std::string* error) {
-    // Issue 7 (CurveZMQ): the ZAP handler (a REP on inproc://zeromq.zap.01 in
-    // context_, checking client keys against curve_allowed_clients_dir) must
-    // be bound here, before any socket that uses it; Bind() then makes the
-    // sockets of remote endpoints CURVE servers.
     try {
-      if (!Bind(&input_, ZMQ_PULL, endpoints_.input, "input", error) ||
+      // The ZAP handler is bound first: libzmq consults it for every CURVE
+      // handshake on the sockets Bind() makes CURVE servers.
+      if (!SetUpCurve(error) || !Bind(&input_, ZMQ_PULL, endpoints_.input, "input", error) ||
           !Bind(&publish_, ZMQ_PUB, endpoints_.publish, "publish", error) ||
           !Bind(&control_, ZMQ_REP, endpoints_.control, "control", error)) {
         return false;
@@ -86,6 +92,8 @@ class Daemon::Impl {
       *error = std::string("ZeroMQ: ") + e.what();
       return false;
     }
+    std::fill(server_secret_.begin(), server_secret_.end(), '\0');  // libzmq has its copy
+    if (zap_) zap_->Start();
     LoadCheckpoint();
 
     for (int w = 0; w < static_cast<int>(Worker::kCount); ++w) {
@@ -104,13 +112,12 @@ class Daemon::Impl {
 
     next_checkpoint_ = std::chrono::steady_clock::now() +
                        Seconds(rt_.config.persistence().checkpoint_interval_s());
-    LOG(INFO) << "viwidd ready: input " << endpoints_.input << ", publish "
-              << endpoints_.publish << ", control " << endpoints_.control << ", state "
-              << checkpointer_.state_dir();
+    LOG(INFO) << "viwidd ready: input " << endpoints_.input << ", publish " << endpoints_.publish
+              << ", control " << endpoints_.control << ", state " << checkpointer_.state_dir();
     notifier_.Ready("ready; input " + endpoints_.input);
     if (notifier_.watchdog_enabled()) {
-      LOG(INFO) << "systemd watchdog: ping every "
-                << notifier_.watchdog_period().count() / 1000 << " ms";
+      LOG(INFO) << "systemd watchdog: ping every " << notifier_.watchdog_period().count() / 1000
+                << " ms";
     }
     return true;
   }
@@ -159,6 +166,8 @@ class Daemon::Impl {
       estimator_thread_.join();
       rt_.stop_publisher.store(true);
       publisher_thread_.join();
+      // Every CURVE socket is closed now: only then may the ZAP handler go.
+      if (zap_) zap_->Stop();
     } else {
       LOG(WARNING) << "stopping: the estimator thread is still inside an update after "
                    << budget.count() << " ms; saving the latest map snapshot instead of the "
@@ -182,22 +191,86 @@ class Daemon::Impl {
   v1::Status Status() const { return BuildStatus(rt_); }
 
  private:
+  // CurveZMQ (docs/daemon.md, "Security"): with a server key and an
+  // allowed-clients directory configured, every tcp:// endpoint becomes a
+  // CURVE server checked by the ZAP handler. Anything wrong with the keys is
+  // a start error: a daemon that should be locked must never run open.
+  bool SetUpCurve(std::string* error) {
+    const auto& e = rt_.config.endpoints();
+    security_.allow_insecure_remote = e.allow_insecure_remote();
+    security_.curve = !e.curve_secret_key_file().empty();
+    if (!security_.curve) return true;
+    if (!zmq_has("curve")) {
+      *error =
+          "CurveZMQ is configured (endpoints.curve_secret_key_file) but this libzmq was built "
+          "without CURVE support (zmq_has(\"curve\") is false); install a libzmq with libsodium";
+      return false;
+    }
+    if (!io::ReadCurveKeyFile(e.curve_secret_key_file(), io::KeyFileKind::kSecret, &server_secret_,
+                              error)) {
+      return false;
+    }
+    const std::string& dir = e.curve_allowed_clients_dir();
+    io::AllowedClientKeys keys;
+    if (!io::ReadAllowedClientKeys(dir, &keys, error)) return false;
+    if (!keys.problems.empty()) {
+      *error = keys.problems.front();
+      if (keys.problems.size() > 1) {
+        *error += " (and " + std::to_string(keys.problems.size() - 1) + " more bad key files)";
+      }
+      return false;
+    }
+    if (keys.name_by_key.empty()) {
+      *error = "CurveZMQ allowed clients directory '" + dir +
+               "' holds no *.key file, so no client could connect; put the clients' public "
+               "keys there (viwid keygen)";
+      return false;
+    }
+    char server_public[41] = {};
+    if (zmq_curve_public(server_public, server_secret_.c_str()) != 0) {
+      *error = "cannot derive the public key of '" + e.curve_secret_key_file() +
+               "': " + zmq_strerror(zmq_errno());
+      return false;
+    }
+    zap_ = std::make_unique<ZapHandler>(context_, dir, &rt_);
+    LOG(INFO) << "CurveZMQ on every tcp:// endpoint: server public key " << server_public << ", "
+              << keys.name_by_key.size() << " allowed client key(s) in " << dir
+              << " (re-read on every connection attempt); ipc:// stays unauthenticated";
+    if (e.allow_insecure_remote()) {
+      LOG(WARNING) << "endpoints.allow_insecure_remote has no effect: CurveZMQ is configured";
+    }
+    return true;
+  }
+
+  void MakeCurveServer(zmq::socket_t& s, const std::string& endpoint) {
+    s.set(zmq::sockopt::curve_server, 1);
+    s.set(zmq::sockopt::curve_secretkey, server_secret_);
+    s.set(zmq::sockopt::zap_domain, kZapDomain);
+    // Fail closed: should no ZAP handler answer (as during shutdown), libzmq
+    // then refuses a CURVE client instead of letting it in unchecked.
+    const int one = 1;
+    if (zmq_setsockopt(s.handle(), kZmqZapEnforceDomain, &one, sizeof(one)) != 0) {
+      LOG(INFO) << "this libzmq lacks ZMQ_ZAP_ENFORCE_DOMAIN; the ZAP handler outlives every "
+                   "CURVE socket instead";
+    }
+    zap_->Watch(s, endpoint);
+  }
+
   bool Bind(zmq::socket_t* socket, int type, const std::string& endpoint, const char* role,
             std::string* error) {
-    std::string warning, why;
-    if (!CheckBindPolicy(endpoint, rt_.config.endpoints().allow_insecure_remote(), &warning,
-                         &why)) {
+    std::string why;
+    BindPlan plan;
+    if (!CheckBindPolicy(endpoint, security_, &plan, &why)) {
       *error = std::string(role) + " endpoint: " + why;
       return false;
     }
-    if (!warning.empty()) LOG(WARNING) << warning;
+    if (!plan.warning.empty()) LOG(WARNING) << plan.warning;
     if (!PrepareIpcEndpoint(endpoint, &why)) {
       *error = std::string("cannot bind ") + role + " endpoint '" + endpoint + "': " + why;
       return false;
     }
     zmq::socket_t s(context_, type);
-    // Issue 7: for a remote endpoint set curve_server, curve_secretkey (from
-    // curve_secret_key_file) and zap_domain here, before bind.
+    if (plan.curve_server) MakeCurveServer(s, endpoint);
     // Never wait on close: undelivered output is worthless after shutdown.
     s.set(zmq::sockopt::linger, 0);
     s.set(zmq::sockopt::ipv6, 1);
@@ -279,14 +352,17 @@ class Daemon::Impl {
   Notifier notifier_;
   zmq::context_t context_{1};
   zmq::socket_t input_, publish_, control_;
+  EndpointSecurity security_;
+  std::string server_secret_;        // Z85; wiped once the sockets are bound
+  std::unique_ptr<ZapHandler> zap_;  // after context_: closed before it
   std::unique_ptr<Pipeline> pipeline_;
   std::thread ingest_thread_, estimator_thread_, publisher_thread_, control_thread_;
   bool running_ = false;
   bool clean_ = true;
   bool checkpoint_failing_ = false;
   std::string last_checkpoint_error_;
-  std::chrono::steady_clock::time_point next_checkpoint_{}, next_watchdog_{},
-      next_status_line_{}, next_trim_{};
+  std::chrono::steady_clock::time_point next_checkpoint_{}, next_watchdog_{}, next_status_line_{},
+      next_trim_{};
 };
 
 std::unique_ptr<Daemon> Daemon::Create(const v1::DaemonConfig& config,

@@ -16,29 +16,32 @@ bool HasPrefix(const std::string& s, const char* prefix) { return s.rfind(prefix
 
 }  // namespace
 
-bool CheckBindPolicy(const std::string& endpoint, bool allow_insecure_remote,
-                     std::string* warning, std::string* error) {
-  warning->clear();
-  if (!HasPrefix(endpoint, "ipc://") && !HasPrefix(endpoint, "tcp://") &&
-      !HasPrefix(endpoint, "inproc://")) {
+bool CheckBindPolicy(const std::string& endpoint, const EndpointSecurity& security, BindPlan* plan,
+                     std::string* error) {
+  *plan = BindPlan();
+  const bool tcp = HasPrefix(endpoint, "tcp://");
+  if (!HasPrefix(endpoint, "ipc://") && !tcp && !HasPrefix(endpoint, "inproc://")) {
     *error = "endpoint '" + endpoint + "': only ipc://, tcp:// and inproc:// are supported";
     return false;
   }
+  if (tcp && security.curve) {
+    plan->curve_server = true;
+    return true;
+  }
   if (io::IsLocalEndpoint(endpoint)) return true;
-  // The place for CurveZMQ (issue 7): with a server key and an allowed-clients
-  // directory configured, a remote endpoint becomes acceptable here and the
-  // socket is made a CURVE server before bind.
-  if (!allow_insecure_remote) {
+  if (!security.allow_insecure_remote) {
     *error = "refusing to bind '" + endpoint +
              "': TCP beyond loopback needs CurveZMQ authentication, which is not "
-             "configured; use ipc:// or tcp://127.0.0.1, or set "
-             "endpoints.allow_insecure_remote (unauthenticated, not recommended)";
+             "configured (endpoints.curve_secret_key_file and "
+             "endpoints.curve_allowed_clients_dir, keys from `viwid keygen`); or use "
+             "ipc:// or tcp://127.0.0.1, or set endpoints.allow_insecure_remote "
+             "(unauthenticated, not recommended)";
     return false;
   }
-  *warning = "INSECURE: binding '" + endpoint +
-             "' beyond loopback WITHOUT authentication or encryption "
-             "(endpoints.allow_insecure_remote is set): anyone who can reach it can "
-             "inject sensor data, read poses and reset the estimator";
+  plan->warning = "INSECURE: binding '" + endpoint +
+                  "' beyond loopback WITHOUT authentication or encryption "
+                  "(endpoints.allow_insecure_remote is set): anyone who can reach it can "
+                  "inject sensor data, read poses and reset the estimator";
   return true;
 }
 

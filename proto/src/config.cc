@@ -117,6 +117,12 @@ void CheckEndpoints(const v1::EndpointConfig& e, Checker* c) {
   // 0 would mean "unbounded" to ZeroMQ; queues must stay bounded (DESIGN §8).
   c->AtLeast("endpoints.input_hwm", static_cast<uint64_t>(std::max(e.input_hwm(), 0)), 1);
   c->AtLeast("endpoints.publish_hwm", static_cast<uint64_t>(std::max(e.publish_hwm(), 0)), 1);
+  // CurveZMQ needs both halves: the server's secret and the clients it lets in.
+  if (e.curve_secret_key_file().empty() != e.curve_allowed_clients_dir().empty()) {
+    c->Fail("endpoints",
+            "curve_secret_key_file and curve_allowed_clients_dir must be set together "
+            "(CurveZMQ needs the server's secret key and the client keys it allows)");
+  }
 }
 
 void CheckArray(const v1::ArrayConfig& a, Checker* c) {

@@ -19,6 +19,7 @@ const std::vector<CommandInfo>& Commands() {
       {"calibrate", "estimate the array's phase calibration from known bearings", CmdCalibrate},
       {"status", "print a daemon's status", CmdStatus},
       {"map", "print, save or load a daemon's AP map", CmdMap},
+      {"keygen", "write a CurveZMQ key pair (for remote access to a daemon)", CmdKeygen},
   };
   return kCommands;
 }

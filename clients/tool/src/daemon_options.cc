@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "viwid/client/curve_keys.h"
 #include "viwid/io/config.h"
 
 namespace viwid::tool {
@@ -12,6 +13,12 @@ void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help) {
   p.AddOption("runtime-dir", "DIR",
               "the daemon's runtime directory (viwidd --runtime_dir): its ipc sockets");
   p.AddOption("timeout-ms", "MS", "how long to wait for the daemon per request", "2000");
+  p.AddOption("server-key", "FILE",
+              "CurveZMQ: the daemon's public key file (its NAME.key from viwid keygen); "
+              "needed for a daemon's tcp:// endpoints when it has keys configured");
+  p.AddOption("client-key", "PREFIX",
+              "CurveZMQ: this client's key pair PREFIX.secret (+ PREFIX.key), from viwid keygen; "
+              "its PREFIX.key must be in the daemon's curve_allowed_clients_dir");
 }
 
 client::Endpoints DaemonEndpoints(const ArgParser& p) {
@@ -27,9 +34,15 @@ std::string EndpointOr(const ArgParser& p, const std::string& fallback) {
   return p.Has("endpoint") ? p.Get("endpoint") : fallback;
 }
 
-client::SocketOptions DaemonSocketOptions(const ArgParser&) {
-  // CurveZMQ key options (issue 7) will be read here.
-  return client::SocketOptions{};
+client::SocketOptions DaemonSocketOptions(const ArgParser& p) {
+  client::SocketOptions options;
+  if (p.Has("server-key") != p.Has("client-key")) {
+    throw UsageError("--server-key and --client-key go together (CurveZMQ needs both)");
+  }
+  if (p.Has("server-key")) {
+    options.curve = client::LoadCurveClientKeys(p.Get("server-key"), p.Get("client-key"));
+  }
+  return options;
 }
 
 int TimeoutMs(const ArgParser& p) {

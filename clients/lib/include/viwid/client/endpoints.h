@@ -19,8 +19,10 @@ struct Endpoints {
   std::string control;  // the daemon's REP socket: requests
 };
 
-// CurveZMQ client keys (issue 7: TCP endpoints beyond loopback). Keys are
-// Z85 text, 40 characters each, as zmq_curve_keypair and `viwid keygen` write.
+// CurveZMQ client keys: needed for every tcp:// endpoint of a daemon that has
+// keys configured (its remote endpoints require them). Keys are Z85 text, 40
+// characters each, as zmq_curve_keypair and `viwid keygen` write;
+// LoadCurveClientKeys (curve_keys.h) reads them from key files.
 struct CurveClientKeys {
   std::string server_public;  // the daemon's public key
   std::string client_public;  // this client's key pair

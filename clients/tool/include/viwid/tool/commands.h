@@ -19,6 +19,7 @@ int CmdEval(int argc, char** argv);
 int CmdCalibrate(int argc, char** argv);
 int CmdStatus(int argc, char** argv);
 int CmdMap(int argc, char** argv);
+int CmdKeygen(int argc, char** argv);
 
 struct CommandInfo {
   const char* name;

@@ -12,13 +12,16 @@
 namespace viwid::tool {
 
 // Adds --endpoint (with `endpoint_help` naming which socket), --config,
-// --runtime-dir and --timeout-ms.
+// --runtime-dir, --timeout-ms, and the CurveZMQ keys --server-key and
+// --client-key.
 void AddDaemonOptions(ArgParser& p, const std::string& endpoint_help);
 // The daemon's endpoints: --runtime-dir's or --config's if given, else the
 // defaults.
 client::Endpoints DaemonEndpoints(const ArgParser& p);
 // --endpoint if given, else `fallback` (one of DaemonEndpoints()).
 std::string EndpointOr(const ArgParser& p, const std::string& fallback);
+// The sockets' options: CurveZMQ keys from --server-key and --client-key
+// (both or neither; UsageError otherwise, std::runtime_error for a bad file).
 client::SocketOptions DaemonSocketOptions(const ArgParser& p);
 int TimeoutMs(const ArgParser& p);
 
