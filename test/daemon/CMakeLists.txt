@@ -4,6 +4,7 @@ set(VIWID_DAEMON_UNIT_TESTS
   time_ordering_test
   queues_test
   endpoint_policy_test
+  zap_protocol_test
   translate_test)
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_executable(daemon_${t} ${t}.cc)
@@ -26,6 +27,16 @@ foreach(t ${VIWID_DAEMON_PROCESS_TESTS})
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_io GTest::gtest_main
                         viwid_warnings)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+endforeach()
+
+# CurveZMQ: the real viwidd with keys, the client library and the tool as
+# clients over real TCP sockets.
+foreach(t daemon_curve_test daemon_curve_start_test)
+  add_executable(${t} ${t}.cc)
+  target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_tool_core viwid_client viwid_io
+                        GTest::gtest_main viwid_warnings)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/test/clients)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 endforeach()
 

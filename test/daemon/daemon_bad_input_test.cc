@@ -3,10 +3,10 @@
 // the past and the far future, output payloads, multipart messages, garbage
 // control requests. Every one is rejected with its reason counted, and the
 // daemon still answers correctly afterwards.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 

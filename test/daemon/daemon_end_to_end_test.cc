@@ -2,9 +2,9 @@
 // over ipc sockets; the corrected poses arrive one per odometry message and
 // beat odometry alone, and they equal the in-process Pipeline's (what
 // `viwid run` computes) for the same input order.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "daemon_harness.h"
 #include "sim_feed.h"

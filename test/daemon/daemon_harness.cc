@@ -1,7 +1,9 @@
 #include "daemon_harness.h"
 
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -93,6 +95,11 @@ bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& ex
       pid_ = -1;
       *error = "viwidd exited during start (status " + std::to_string(status) + "):\n" + Log();
       return false;
+    }
+    if (ready_probe_) {
+      if (ready_probe_()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
     }
     v1::Request req;
     req.mutable_status();
@@ -270,8 +277,7 @@ v1::Envelope OdometryAt(int64_t t_ns, double x, double y, double yaw) {
   return e;
 }
 
-v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,
-                       double rssi_dbm) {
+v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad, double rssi_dbm) {
   v1::Envelope e;
   auto* b = e.mutable_bearing();
   b->set_timestamp_ns(t_ns);
@@ -279,6 +285,21 @@ v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,
   b->set_azimuth_rad(azimuth_rad);
   b->set_rssi_dbm(rssi_dbm);
   return e;
+}
+
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(a);
+  int port = -1;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0) {
+    port = ntohs(a.sin_port);
+  }
+  ::close(fd);
+  return port;
 }
 
 uint64_t MapValue(const google::protobuf::Map<std::string, uint64_t>& m, const std::string& k) {

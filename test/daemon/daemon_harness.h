@@ -6,12 +6,12 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
-
 #include <zmq.hpp>
 
 #include "viwid/v1/control.pb.h"
@@ -35,8 +35,13 @@ class DaemonProcess {
 
   // Text-format DaemonConfig used by the next Start (--config).
   void SetConfig(const std::string& text) { config_text_ = text; }
+  // Replaces Start's readiness check (a plain status request on the ipc
+  // control socket), e.g. for a control endpoint that needs CurveZMQ keys.
+  // The probe must return within a few hundred milliseconds.
+  void SetReadyProbe(std::function<bool()> probe) { ready_probe_ = std::move(probe); }
 
-  // Starts viwidd and waits until its control socket answers a status request.
+  // Starts viwidd and waits until its control socket answers a status request
+  // (or the ready probe says so).
   // False (with the log in *error) when it exits or does not answer in time.
   // `env` entries ("NAME=value") are added to the daemon's environment.
   bool Start(std::string* error, const std::vector<std::string>& extra_args = {},
@@ -64,6 +69,7 @@ class DaemonProcess {
  private:
   std::string dir_;
   std::string config_text_;
+  std::function<bool()> ready_probe_;
   pid_t pid_ = -1;
   zmq::context_t context_;
 };
@@ -124,6 +130,10 @@ std::optional<v1::Status> WaitForStatus(DaemonProcess* d, Pred pred,
   }
   return last;
 }
+
+// A TCP port on 127.0.0.1 nobody listens on right now (bound to port 0, then
+// released): for tests that need TCP endpoints.
+int FreePort();
 
 uint64_t MapValue(const google::protobuf::Map<std::string, uint64_t>& m, const std::string& k);
 

@@ -1,10 +1,9 @@
 // The viwidd process: start with defaults, status over control, --help and
 // --version, clean stop on SIGTERM/SIGINT, refusal to bind insecurely, a clear
 // non-zero exit when an endpoint cannot be bound or the config is broken.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 

@@ -2,11 +2,11 @@
 // a producer flooding at 10x the nominal rate, and then as fast as it can, gets
 // its drops counted while odometry keeps its poses, latency stays bounded and
 // memory too; control requests are answered while the estimator is busy.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 #include "sim_feed.h"
@@ -147,8 +147,8 @@ TEST(DaemonLoad, FloodIsCountedWhileOdometryKeepsItsPosesAndMemoryStaysBounded) 
   ASSERT_TRUE(s.has_value());
   const uint64_t dropped_csi = MapValue(s->dropped(), "ingest_queue/csi");
   std::cout << "csi sent " << csi_sent << ", received " << MapValue(s->received(), "csi")
-            << ", dropped " << dropped_csi << "; peak RSS " << s->peak_rss_bytes() / 1e6
-            << " MB" << std::endl;
+            << ", dropped " << dropped_csi << "; peak RSS " << s->peak_rss_bytes() / 1e6 << " MB"
+            << std::endl;
   // Every message is accounted for; the burst overran the queue.
   EXPECT_EQ(MapValue(s->received(), "csi") + dropped_csi, csi_sent) << s->DebugString();
   EXPECT_GT(dropped_csi, 0u);
@@ -157,8 +157,8 @@ TEST(DaemonLoad, FloodIsCountedWhileOdometryKeepsItsPosesAndMemoryStaysBounded) 
   EXPECT_EQ(MapValue(s->dropped(), "ingest_queue/odometry"), 0u);
   ASSERT_EQ(latencies.size(), static_cast<size_t>(kOdometry));
   std::sort(latencies.begin(), latencies.end());
-  std::cout << "pose latency under flood: median " << latencies[kOdometry / 2] / 1e6
-            << " ms, max " << latencies.back() / 1e6 << " ms" << std::endl;
+  std::cout << "pose latency under flood: median " << latencies[kOdometry / 2] / 1e6 << " ms, max "
+            << latencies.back() / 1e6 << " ms" << std::endl;
   // Bounded (generous: a loaded 2-core CI machine), memory too.
   EXPECT_LT(latencies.back(), 1'000 * kMs);
   EXPECT_LT(s->peak_rss_bytes(), 256 << 20);
@@ -192,9 +192,15 @@ TEST(DaemonLoad, ControlIsAnsweredDuringHeavySolvesAndSigtermStillStopsInTime) {
     v1::Request req;
     req.set_request_id(static_cast<uint64_t>(n));
     switch (n % 3) {
-      case 0: req.mutable_status(); break;
-      case 1: req.mutable_get_map(); break;
-      default: req.mutable_save_map()->set_path(d.dir() + "/heavy.map"); break;
+      case 0:
+        req.mutable_status();
+        break;
+      case 1:
+        req.mutable_get_map();
+        break;
+      default:
+        req.mutable_save_map()->set_path(d.dir() + "/heavy.map");
+        break;
     }
     // The daemon promises a reply within about a second, busy or not.
     auto reply = d.Request(req, std::chrono::milliseconds(1500));

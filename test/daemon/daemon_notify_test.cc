@@ -1,11 +1,10 @@
 // systemd notification: with NOTIFY_SOCKET pointing at a datagram socket the
 // test owns, READY=1 arrives once the sockets are bound, WATCHDOG=1 keeps
 // arriving at half of WATCHDOG_USEC, and STOPPING=1 at shutdown.
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 
@@ -58,13 +57,13 @@ TEST(DaemonNotify, ReadyWatchdogAndStopping) {
   NotifySocket ns(d.dir() + "/notify.sock");
   ASSERT_TRUE(ns.bound());
   std::string error;
-  ASSERT_TRUE(d.Start(&error, {},
-                      {"NOTIFY_SOCKET=" + d.dir() + "/notify.sock", "WATCHDOG_USEC=400000"}))
+  ASSERT_TRUE(
+      d.Start(&error, {}, {"NOTIFY_SOCKET=" + d.dir() + "/notify.sock", "WATCHDOG_USEC=400000"}))
       << error;
   // Start() returned once control answered; READY=1 was sent before that.
-  auto msgs = ns.ReadUntil(
-      [](const std::vector<std::string>& m) { return Count(m, "WATCHDOG=1") >= 3; },
-      std::chrono::seconds(5));
+  auto msgs =
+      ns.ReadUntil([](const std::vector<std::string>& m) { return Count(m, "WATCHDOG=1") >= 3; },
+                   std::chrono::seconds(5));
   ASSERT_GE(Count(msgs, "READY=1"), 1u);
   EXPECT_NE(msgs.front().find("READY=1"), std::string::npos) << msgs.front();
   EXPECT_GE(Count(msgs, "WATCHDOG=1"), 3u);

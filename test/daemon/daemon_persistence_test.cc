@@ -3,11 +3,10 @@
 // SIGTERM saves the map; a failing state directory does not stop estimation;
 // save_map / load_map / reset over the control socket.
 #include <dirent.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "daemon_harness.h"
 #include "sim_feed.h"
@@ -37,8 +36,8 @@ void StartAndMap(DaemonProcess* d, const std::string& extra_config, v1::Status* 
   Producer producer(d->context(), d->input_endpoint());
   std::vector<v1::PoseEstimate> poses;
   ASSERT_TRUE(Replay(&producer, &sub, SharedFeed().envelopes, 50, &poses));
-  auto s = WaitForStatus(d, [](const v1::Status& st) { return st.num_aps() >= 2; },
-                         std::chrono::seconds(5));
+  auto s = WaitForStatus(
+      d, [](const v1::Status& st) { return st.num_aps() >= 2; }, std::chrono::seconds(5));
   ASSERT_TRUE(s.has_value());
   ASSERT_GE(s->num_aps(), 2u) << s->DebugString();
   *status = *s;
@@ -168,8 +167,9 @@ TEST(DaemonPersistence, FailingStateDirIsReportedAndEstimationGoesOn) {
   std::ofstream(d.dir() + "/not-a-dir") << "x";
   std::string error;
   ASSERT_TRUE(d.Start(&error, {"--state_dir=" + d.dir() + "/not-a-dir/state"})) << error;
-  auto s = WaitForStatus(&d, [](const v1::Status& st) { return !st.checkpoint_error().empty(); },
-                         std::chrono::seconds(8));
+  auto s = WaitForStatus(
+      &d, [](const v1::Status& st) { return !st.checkpoint_error().empty(); },
+      std::chrono::seconds(8));
   ASSERT_TRUE(s.has_value());
   EXPECT_NE(s->checkpoint_error().find("not-a-dir"), std::string::npos) << s->checkpoint_error();
   // Poses still flow.

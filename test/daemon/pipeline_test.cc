@@ -2,9 +2,9 @@
 // simulated odometry + bearings (or raw CSI) into poses better than odometry.
 #include "viwid/daemon/pipeline.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "daemon_harness.h"
 #include "sim_feed.h"
@@ -72,10 +72,10 @@ TEST(Pipeline, LateAndFarFutureInputsAreCountedByReason) {
   auto p = MakePipeline(&c);
   PipelineOutput out;
   p->Process(OdometryAt(kT0 + 1000 * kMs, 0, 0, 0), &out);
-  p->Process(OdometryAt(kT0 + 500 * kMs, 0, 0, 0), &out);              // past
-  p->Process(OdometryAt(kT0 + 60'000 * kMs, 0, 0, 0), &out);           // far future
-  p->Process(BearingAt(kT0 + 100 * kMs, "ap", 0.1), &out);             // missed its slot
-  p->Process(BearingAt(kT0 + 60'000 * kMs, "ap", 0.1), &out);          // far future
+  p->Process(OdometryAt(kT0 + 500 * kMs, 0, 0, 0), &out);      // past
+  p->Process(OdometryAt(kT0 + 60'000 * kMs, 0, 0, 0), &out);   // far future
+  p->Process(BearingAt(kT0 + 100 * kMs, "ap", 0.1), &out);     // missed its slot
+  p->Process(BearingAt(kT0 + 60'000 * kMs, "ap", 0.1), &out);  // far future
   EXPECT_EQ(c.rejected.Get("odometry/late"), 1u);
   EXPECT_EQ(c.rejected.Get("odometry/far_future"), 1u);
   EXPECT_EQ(c.rejected.Get("bearing/late"), 1u);
@@ -147,8 +147,8 @@ RunResult RunFeed(const testing::Feed& feed, const v1::DaemonConfig& config, Dae
   RunResult r;
   PipelineOutput out;
   for (const auto& e : feed.envelopes) {
-    EXPECT_TRUE(io::ValidateEnvelope(e).ok()) << io::ToString(io::ValidateEnvelope(e).reason)
-                                              << " " << io::ValidateEnvelope(e).field;
+    EXPECT_TRUE(io::ValidateEnvelope(e).ok())
+        << io::ToString(io::ValidateEnvelope(e).reason) << " " << io::ValidateEnvelope(e).field;
     out.Clear();
     p->Process(e, &out);
     for (const auto& pose : out.poses) {
@@ -167,8 +167,7 @@ RunResult RunFeed(const testing::Feed& feed, const v1::DaemonConfig& config, Dae
 v1::DaemonConfig ConfigFor(const testing::Feed& feed) {
   v1::DaemonConfig config;
   std::string error;
-  EXPECT_TRUE(io::ParseDaemonConfig(testing::MatchingConfigText(feed.run), "test", &config,
-                                    &error))
+  EXPECT_TRUE(io::ParseDaemonConfig(testing::MatchingConfigText(feed.run), "test", &config, &error))
       << error;
   // Determinism across processes needs the iteration bound, not the time
   // budget, to end each solve.
@@ -231,8 +230,8 @@ TEST(Pipeline, CsiGoesThroughTheFrontend) {
       if (feed.run.aps[i].id == b.ap_mac()) ap = static_cast<int>(i);
     }
     ASSERT_GE(ap, 0);
-    const Eigen::Isometry3d w_T_a = feed.run.trajectory.PoseAt(b.timestamp_ns()) *
-                                    feed.run.body_T_array;
+    const Eigen::Isometry3d w_T_a =
+        feed.run.trajectory.PoseAt(b.timestamp_ns()) * feed.run.body_T_array;
     const double truth = sim::AzimuthInArray(w_T_a, feed.run.aps[ap].position);
     err.push_back(std::abs(sim::WrapAngle(b.azimuth_rad() - truth)));
   }

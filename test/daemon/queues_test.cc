@@ -1,8 +1,8 @@
 // BoundedQueue, ReorderBuffer and Counters: the bounded containers between
 // and inside the daemon's threads.
-#include <thread>
-
 #include <gtest/gtest.h>
+
+#include <thread>
 
 #include "viwid/daemon/bounded_queue.h"
 #include "viwid/daemon/counters.h"

@@ -136,9 +136,9 @@ Feed MakeFeed(const FeedOptions& o) {
   w.wheelbase_error *= o.odometry_drift_scale;
   w.yaw_error_per_m *= o.odometry_drift_scale;
   auto& b = config.bearing;
-  for (double* v : {&b.bias_min_rad, &b.bias_max_rad, &b.core_sigma_rad, &b.bad_offset_median_rad,
-                    &b.bad_wild_min_rad, &b.bad_wild_max_rad, &b.bad_drift_rad_per_sqrt_s,
-                    &b.bad_noise_rad}) {
+  for (double* v :
+       {&b.bias_min_rad, &b.bias_max_rad, &b.core_sigma_rad, &b.bad_offset_median_rad,
+        &b.bad_wild_min_rad, &b.bad_wild_max_rad, &b.bad_drift_rad_per_sqrt_s, &b.bad_noise_rad}) {
     *v *= o.bearing_error_scale;
   }
   Feed f;
@@ -154,10 +154,9 @@ Feed MakeFeed(const FeedOptions& o) {
   } else {
     for (const auto& b : f.run.bearings) f.envelopes.push_back(BearingEnvelope(b));
   }
-  std::stable_sort(f.envelopes.begin(), f.envelopes.end(),
-                   [](const v1::Envelope& a, const v1::Envelope& b) {
-                     return TimeOf(a) < TimeOf(b);
-                   });
+  std::stable_sort(
+      f.envelopes.begin(), f.envelopes.end(),
+      [](const v1::Envelope& a, const v1::Envelope& b) { return TimeOf(a) < TimeOf(b); });
   return f;
 }
 

@@ -5,13 +5,12 @@
 // (image-source multipath in the floor's walls) for the daemon's own frontend.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "viwid/sim/scenario.h"
 #include "viwid/v1/envelope.pb.h"
@@ -27,16 +26,16 @@ struct FeedOptions {
   // Bearing errors: the simulator's realistic model (DESIGN §6) scaled by
   // this factor (1 = realistic, 0 = exact bearings).
   double bearing_error_scale = 1.0;
-  bool csi = false;                   // raw CSI instead of bearings
-  double csi_packets_per_s = 40.0;    // per AP
+  bool csi = false;                 // raw CSI instead of bearings
+  double csi_packets_per_s = 40.0;  // per AP
   double csi_snr_db = 25.0;
 };
 
 struct Feed {
   sim::SimulatedRun run;
-  std::vector<v1::Envelope> envelopes;  // sorted by sensor time
-  std::map<int64_t, Eigen::Isometry3d> truth;      // world_T_body per odometry time
-  std::map<int64_t, Eigen::Isometry3d> odometry;   // odom_T_body per odometry time
+  std::vector<v1::Envelope> envelopes;            // sorted by sensor time
+  std::map<int64_t, Eigen::Isometry3d> truth;     // world_T_body per odometry time
+  std::map<int64_t, Eigen::Isometry3d> odometry;  // odom_T_body per odometry time
   size_t num_odometry = 0;
 };
 

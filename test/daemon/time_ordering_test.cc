@@ -40,8 +40,8 @@ TEST(TimeOrdering, BufferedLateAfterItsReleaseSlot) {
   int64_t threshold = 0;
   ASSERT_TRUE(t.ReleaseThreshold(&threshold));
   EXPECT_EQ(threshold, 10 * kS - 100 * kMs);
-  EXPECT_EQ(t.AdmitBuffered(10 * kS - 50 * kMs), Admission::kAccepted);   // within lateness
-  EXPECT_EQ(t.AdmitBuffered(10 * kS - 150 * kMs), Admission::kLate);      // slot passed
+  EXPECT_EQ(t.AdmitBuffered(10 * kS - 50 * kMs), Admission::kAccepted);  // within lateness
+  EXPECT_EQ(t.AdmitBuffered(10 * kS - 150 * kMs), Admission::kLate);     // slot passed
   // A forced release moves the lower bound as well.
   t.OnReleased(10 * kS - 20 * kMs);
   EXPECT_EQ(t.AdmitBuffered(10 * kS - 30 * kMs), Admission::kLate);

@@ -1,9 +1,9 @@
 // proto <-> core translation and DaemonConfig -> core options.
 #include "viwid/daemon/translate.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/io/config.h"

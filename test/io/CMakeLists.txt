@@ -2,6 +2,7 @@
 # files) and of the wire messages themselves. One executable, one file per unit.
 add_executable(viwid_io_test
   config_test.cc
+  curve_keys_test.cc
   interop_test.cc
   map_file_test.cc
   paths_test.cc

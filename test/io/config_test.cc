@@ -152,6 +152,9 @@ TEST(ConfigTest, RangeChecksNameTheField) {
       {"array { mount_yaw_rad: inf }", "array.mount_*"},
       {"endpoints { input: \"localhost:5555\" }", "endpoints.input"},
       {"endpoints { publish_hwm: 0 }", "endpoints.publish_hwm"},
+      // CurveZMQ needs both the server key and the allowed clients.
+      {"endpoints { curve_secret_key_file: \"/k.secret\" }", "endpoints"},
+      {"endpoints { curve_allowed_clients_dir: \"/clients\" }", "endpoints"},
       {"limits { max_message_bytes: 10 }", "limits.max_message_bytes"},
       {"limits { queue_capacity: 0 }", "limits.queue_capacity"},
       {"publish { map_interval_s: 0 }", "publish.map_interval_s"},
