@@ -7,6 +7,7 @@ set(VIWID_PY_PACKAGE_SRCS
   viwid/__init__.py
   viwid/client.py
   viwid/endpoints.py
+  viwid/keys.py
   viwid/poses.py
   viwid/recording.py)
 set(VIWID_PY_PACKAGE_OUT)

@@ -33,6 +33,14 @@ set_tests_properties(clients.python_client PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 90)
 
+# The Python client with CurveZMQ keys (written by the real `viwid keygen`).
+add_test(NAME clients.python_curve
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/curve_test.py $<TARGET_FILE:viwidd>
+          $<TARGET_FILE:viwid>)
+set_tests_properties(clients.python_curve PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 90)
+
 # The installed package: find_package(viwid) + viwid::client from a project
 # outside this tree, against a temporary install prefix.
 add_test(NAME clients.install_find_package

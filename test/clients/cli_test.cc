@@ -1,10 +1,14 @@
 // The `viwid` command line: --help everywhere, exit statuses, and eval from
 // files against hand-computed values.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
 
 #include "tool_runner.h"
+#include "viwid/client/curve_keys.h"
+#include "viwid/io/curve_keys.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/text.h"
 #include "viwid/tool/tum.h"
@@ -98,6 +102,45 @@ TEST(Cli, EvalFromFilesWithTheOdometryBaselineAndApsInJson) {
   EXPECT_NE(json.find("\"trans_xy_m\":{\"n\":4,\"mean\":0.15,\"rmse\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"trans_xy_m\":{\"n\":4,\"mean\":1.5,\"rmse\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"error_m\":0.5"), std::string::npos) << json;
+}
+
+TEST(Cli, KeygenWritesAPrivateKeyPairAndNeverOverwritesWithoutForce) {
+  char tmpl[] = "/tmp/viwid-keygen-test-XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string dir = std::string(tmpl) + "/keys";
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(Viwid({"keygen", "--output", dir, "--name", "robot"}), 0);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  struct stat st {};
+  ASSERT_EQ(stat((dir + "/robot.secret").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  ASSERT_EQ(stat((dir + "/robot.key").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);
+  // The pair belongs together, and the public key is what was printed.
+  std::string pub, sec, error;
+  ASSERT_TRUE(io::ReadCurveKeyFile(dir + "/robot.key", io::KeyFileKind::kPublic, &pub, &error));
+  ASSERT_TRUE(io::ReadCurveKeyFile(dir + "/robot.secret", io::KeyFileKind::kSecret, &sec, &error));
+  EXPECT_EQ(client::CurvePublicKey(sec), pub);
+  EXPECT_NE(out.find("public key: " + pub), std::string::npos) << out;
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(Viwid({"keygen", "--output", dir, "--name", "robot"}), 1);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("--force"), std::string::npos);
+  std::string again;
+  ASSERT_TRUE(io::ReadCurveKeyFile(dir + "/robot.key", io::KeyFileKind::kPublic, &again, &error));
+  EXPECT_EQ(again, pub);
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(Viwid({"keygen", "--output", dir, "--name", "robot", "--force"}), 0);
+  ::testing::internal::GetCapturedStdout();
+  ASSERT_TRUE(io::ReadCurveKeyFile(dir + "/robot.key", io::KeyFileKind::kPublic, &again, &error));
+  EXPECT_NE(again, pub);
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(Viwid({"keygen"}), 2);
+  EXPECT_EQ(Viwid({"keygen", "--output", dir, "--name", "../up"}), 2);
+  ::testing::internal::GetCapturedStderr();
+  const std::string cmd = "rm -rf '" + std::string(tmpl) + "'";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
 }
 
 }  // namespace

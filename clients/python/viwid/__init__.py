@@ -26,6 +26,7 @@ from viwid.client import (  # noqa: F401
     Subscriber,
     TOPICS,
 )
+from viwid.keys import KeyFileError, load_curve_keys, read_key_file  # noqa: F401
 from viwid.recording import RecordingReader, RecordingWriter  # noqa: F401
 from viwid.poses import make_odometry, pose_to_tuple  # noqa: F401
 
@@ -34,6 +35,7 @@ __all__ = [
     "ControlError",
     "CurveKeys",
     "Endpoints",
+    "KeyFileError",
     "Publisher",
     "RecordingReader",
     "RecordingWriter",
@@ -42,6 +44,8 @@ __all__ = [
     "default_endpoints",
     "endpoints_from_config",
     "endpoints_in_runtime_dir",
+    "load_curve_keys",
     "make_odometry",
     "pose_to_tuple",
+    "read_key_file",
 ]

@@ -34,8 +34,9 @@ TOPICS = {
     "bearing": sensors_pb2.Bearing,
 }
 
-# CurveZMQ keys for TCP endpoints beyond loopback (Z85 text, 40 characters
-# each, as `viwid keygen` and zmq.curve_keypair() write them).
+# CurveZMQ keys for the tcp:// endpoints of a daemon that has keys configured
+# (Z85 text, 40 characters each, as `viwid keygen` and zmq.curve_keypair()
+# write them); viwid.load_curve_keys() reads them from key files.
 CurveKeys = collections.namedtuple("CurveKeys",
                                    ["server_public", "client_public", "client_secret"])
 

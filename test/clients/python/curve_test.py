@@ -1,0 +1,125 @@
+#!/usr/bin/python3
+"""The Python client with CurveZMQ keys against a real viwidd: keys written by
+the real `viwid keygen`, every endpoint on TCP behind CURVE; an allowed client
+publishes, subscribes and controls; an unknown key gets no control reply and
+receives nothing. Run by ctest:
+    curve_test.py <path to viwidd> <path to viwid>   (PYTHONPATH = <build>/python)
+"""
+import os
+import shutil
+import signal
+import socket
+import stat
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import viwid
+
+VIWIDD = VIWID = None  # set from argv
+T0 = 1700000000 * 10**9
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class CurveTest(unittest.TestCase):
+    def keygen(self, out, name):
+        subprocess.run([VIWID, "keygen", "--output", out, "--name", name], check=True,
+                       stdout=subprocess.DEVNULL)
+        return os.path.join(out, name)
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="viwid-pycurve-")
+        keys = os.path.join(self.dir, "keys")
+        clients = os.path.join(keys, "clients")
+        self.server = self.keygen(keys, "server")
+        self.base = self.keygen(os.path.join(self.dir, "base"), "base")
+        self.intruder = self.keygen(os.path.join(self.dir, "intruder"), "intruder")
+        os.mkdir(clients, 0o755)
+        shutil.copy(self.base + ".key", clients)
+        self.eps = viwid.Endpoints(*["tcp://127.0.0.1:%d" % free_port() for _ in range(3)])
+        config = os.path.join(self.dir, "viwidd.textproto")
+        with open(config, "w") as f:
+            f.write('endpoints { input: "%s" publish: "%s" control: "%s" '
+                    'curve_secret_key_file: "%s.secret" curve_allowed_clients_dir: "%s" }\n'
+                    'publish { status_interval_s: 0.2 }\n'
+                    % (self.eps.input, self.eps.publish, self.eps.control, self.server, clients))
+        self.log = open(os.path.join(self.dir, "viwidd.log"), "w")
+        self.proc = subprocess.Popen(
+            [VIWIDD, "--config=" + config, "--runtime_dir=" + os.path.join(self.dir, "run"),
+             "--state_dir=" + os.path.join(self.dir, "state")],
+            stdout=self.log, stderr=subprocess.STDOUT)
+        self.allowed = viwid.load_curve_keys(self.server + ".key", self.base)
+        deadline = time.time() + 15
+        while True:
+            try:
+                with viwid.ControlClient(self.eps.control, timeout_ms=300, attempts=1,
+                                         curve=self.allowed) as c:
+                    c.status()
+                break
+            except viwid.ControlError:
+                if time.time() > deadline or self.proc.poll() is not None:
+                    self.fail("viwidd did not come up: " + self._log())
+
+    def tearDown(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def _log(self):
+        self.log.flush()
+        with open(os.path.join(self.dir, "viwidd.log")) as f:
+            return f.read()
+
+    def test_keys_load_like_the_cpp_client(self):
+        self.assertEqual(self.allowed, viwid.load_curve_keys(self.server + ".key",
+                                                             self.base + ".secret"))
+        self.assertEqual(self.allowed.client_public, viwid.read_key_file(self.base + ".key"))
+        os.chmod(self.base + ".secret", 0o640)
+        with self.assertRaisesRegex(viwid.KeyFileError, "group or other"):
+            viwid.load_curve_keys(self.server + ".key", self.base)
+
+    def test_allowed_key_publishes_subscribes_and_controls(self):
+        with viwid.Subscriber(self.eps.publish, topics=["pose", "status"],
+                              curve=self.allowed) as sub:
+            self.assertIsNotNone(sub.receive(5000), "no status from the daemon")
+            with viwid.Publisher(self.eps.input, curve=self.allowed) as pub:
+                for i in range(10):
+                    pub.send_odometry(viwid.make_odometry(T0 + i * 50 * 10**6, 0.1 * i, 0.0))
+                poses = 0
+                deadline = time.time() + 10
+                while poses < 10 and time.time() < deadline:
+                    m = sub.receive(200)
+                    if m and m[0] == "pose":
+                        poses += 1
+            self.assertEqual(poses, 10)
+        with viwid.ControlClient(self.eps.control, curve=self.allowed) as c:
+            self.assertEqual(c.status().received["odometry"], 10)
+
+    def test_unknown_key_gets_no_reply_and_receives_nothing(self):
+        intruder = viwid.load_curve_keys(self.server + ".key", self.intruder)
+        with viwid.ControlClient(self.eps.control, timeout_ms=500, attempts=1,
+                                 curve=intruder) as c:
+            with self.assertRaises(viwid.ControlError):
+                c.status()
+        with viwid.Subscriber(self.eps.publish, curve=intruder) as sub:
+            self.assertIsNone(sub.receive(1000))  # status goes out every 0.2 s
+        with viwid.ControlClient(self.eps.control, curve=self.allowed) as c:
+            self.assertGreaterEqual(c.status().rejected["auth/unknown_key"], 2)
+
+
+if __name__ == "__main__":
+    VIWIDD, VIWID = sys.argv[1], sys.argv[2]
+    unittest.main(argv=sys.argv[:1])
