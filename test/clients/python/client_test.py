@@ -7,7 +7,6 @@ use the control socket. Run by ctest:
 import math
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -15,6 +14,7 @@ import time
 import unittest
 
 import viwid
+from viwidd_process import Viwidd
 from viwid.v1 import envelope_pb2
 
 VIWIDD = None  # set from argv
@@ -24,39 +24,17 @@ class DaemonTest(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="viwid-pytest-")
         self.run_dir = os.path.join(self.dir, "run")
-        self.log = open(os.path.join(self.dir, "viwidd.log"), "w")
-        self.proc = subprocess.Popen(
-            [VIWIDD, "--runtime_dir=" + self.run_dir, "--state_dir=" + os.path.join(self.dir, "state")],
-            stdout=self.log, stderr=subprocess.STDOUT)
+        self.daemon = Viwidd(VIWIDD, self.dir, ["--runtime_dir=" + self.run_dir,
+                                               "--state_dir=" + os.path.join(self.dir, "state")])
         self.eps = viwid.endpoints_in_runtime_dir(self.run_dir)
-        self.control = viwid.ControlClient(self.eps.control, timeout_ms=300, attempts=1)
-        deadline = time.time() + 15
-        while True:
-            try:
-                self.control.status()
-                break
-            except viwid.ControlError:
-                if time.time() > deadline or self.proc.poll() is not None:
-                    self.fail("viwidd did not come up: " + self._log())
-        self.control.close()
+        with viwid.ControlClient(self.eps.control, timeout_ms=300, attempts=1) as probe:
+            self.daemon.wait_ready(probe.status)
         self.control = viwid.ControlClient(self.eps.control, timeout_ms=3000)
 
     def tearDown(self):
         self.control.close()
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self.log.close()
+        self.daemon.stop()
         shutil.rmtree(self.dir, ignore_errors=True)
-
-    def _log(self):
-        self.log.flush()
-        with open(os.path.join(self.dir, "viwidd.log")) as f:
-            return f.read()
 
     def _live_subscriber(self, topics):
         sub = viwid.Subscriber(self.eps.publish, topics=list(topics) + ["status"])
@@ -126,7 +104,7 @@ class DaemonTest(unittest.TestCase):
                 break
             time.sleep(0.05)
         self.assertGreaterEqual(sum(rejected.values()), 2, dict(rejected))
-        self.assertIsNone(self.proc.poll(), "the daemon died")
+        self.assertTrue(self.daemon.running(), "the daemon died")
 
 
 class NoDaemonTest(unittest.TestCase):

@@ -7,9 +7,7 @@ receives nothing. Run by ctest:
 """
 import os
 import shutil
-import signal
 import socket
-import stat
 import subprocess
 import sys
 import tempfile
@@ -17,6 +15,7 @@ import time
 import unittest
 
 import viwid
+from viwidd_process import Viwidd
 
 VIWIDD = VIWID = None  # set from argv
 T0 = 1700000000 * 10**9
@@ -50,38 +49,17 @@ class CurveTest(unittest.TestCase):
                     'curve_secret_key_file: "%s.secret" curve_allowed_clients_dir: "%s" }\n'
                     'publish { status_interval_s: 0.2 }\n'
                     % (self.eps.input, self.eps.publish, self.eps.control, self.server, clients))
-        self.log = open(os.path.join(self.dir, "viwidd.log"), "w")
-        self.proc = subprocess.Popen(
-            [VIWIDD, "--config=" + config, "--runtime_dir=" + os.path.join(self.dir, "run"),
-             "--state_dir=" + os.path.join(self.dir, "state")],
-            stdout=self.log, stderr=subprocess.STDOUT)
+        self.daemon = Viwidd(VIWIDD, self.dir, [
+            "--config=" + config, "--runtime_dir=" + os.path.join(self.dir, "run"),
+            "--state_dir=" + os.path.join(self.dir, "state")])
         self.allowed = viwid.load_curve_keys(self.server + ".key", self.base)
-        deadline = time.time() + 15
-        while True:
-            try:
-                with viwid.ControlClient(self.eps.control, timeout_ms=300, attempts=1,
-                                         curve=self.allowed) as c:
-                    c.status()
-                break
-            except viwid.ControlError:
-                if time.time() > deadline or self.proc.poll() is not None:
-                    self.fail("viwidd did not come up: " + self._log())
+        with viwid.ControlClient(self.eps.control, timeout_ms=300, attempts=1,
+                                 curve=self.allowed) as probe:
+            self.daemon.wait_ready(probe.status)
 
     def tearDown(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self.log.close()
+        self.daemon.stop()
         shutil.rmtree(self.dir, ignore_errors=True)
-
-    def _log(self):
-        self.log.flush()
-        with open(os.path.join(self.dir, "viwidd.log")) as f:
-            return f.read()
 
     def test_keys_load_like_the_cpp_client(self):
         self.assertEqual(self.allowed, viwid.load_curve_keys(self.server + ".key",
