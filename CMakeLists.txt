@@ -15,6 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(VIWID_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(VIWID_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VIWID_BUILD_BENCHMARKS "Build the benchmark targets (not run by ctest)" ON)
+include(cmake/sanitizers.cmake)
 
 include(GNUInstallDirs)
 # Install components: runtime (binaries, unit, configuration, docs; the default

@@ -25,6 +25,9 @@ PACKAGES=(
   libsystemd-dev
   # test/: GoogleTest and Google Benchmark.
   libgtest-dev libgmock-dev libbenchmark-dev
+  # deploy/test-reliability.sh: clang with its sanitizer and libFuzzer
+  # runtimes (test/fuzz, VIWID_SANITIZE).
+  clang libclang-rt-14-dev
   # clients/python and the plots of the evaluation tools.
   python3 python3-zmq python3-protobuf python3-numpy python3-matplotlib
   # test/deploy/: systemd-analyze (verify, security), strace (the sandbox

@@ -1,5 +1,7 @@
 # Tests of the daemon: unit tests of its socket-free parts, and integration
-# tests that run the real viwidd process over real ZeroMQ ipc sockets.
+# tests that run the real viwidd process over real ZeroMQ ipc sockets. All
+# carry the label "daemon"; the target viwid_daemon_tests builds just them
+# (and viwidd), for the ThreadSanitizer build (deploy/test-reliability.sh).
 set(VIWID_DAEMON_UNIT_TESTS
   time_ordering_test
   queues_test
@@ -8,7 +10,7 @@ set(VIWID_DAEMON_UNIT_TESTS
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_executable(daemon_${t} ${t}.cc)
   target_link_libraries(daemon_${t} PRIVATE viwid_daemon viwid_io GTest::gtest_main viwid_warnings)
-  gtest_discover_tests(daemon_${t} DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(daemon_${t} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS daemon)
 endforeach()
 
 # Integration tests: the real viwidd over real sockets.
@@ -26,7 +28,7 @@ foreach(t ${VIWID_DAEMON_PROCESS_TESTS})
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_test_harness viwid_io GTest::gtest_main
                         viwid_warnings)
-  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS daemon)
 endforeach()
 
 # Simulated robot input (viwid_sim + viwid_channel_sim) for tests and the bench.
@@ -38,12 +40,19 @@ target_include_directories(viwid_daemon_sim_feed PUBLIC ${CMAKE_CURRENT_SOURCE_D
 add_executable(daemon_pipeline_test pipeline_test.cc)
 target_link_libraries(daemon_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim_feed
                       viwid_daemon_test_harness viwid_io GTest::gtest_main viwid_warnings)
-gtest_discover_tests(daemon_pipeline_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(daemon_pipeline_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS daemon)
 
 # Process tests that also need the simulated feed or the in-process pipeline.
 foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon viwid_daemon_sim_feed viwid_daemon_test_harness
                         viwid_io GTest::gtest_main viwid_warnings)
-  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS daemon)
 endforeach()
+
+add_custom_target(viwid_daemon_tests)
+foreach(t ${VIWID_DAEMON_UNIT_TESTS})
+  add_dependencies(viwid_daemon_tests daemon_${t})
+endforeach()
+add_dependencies(viwid_daemon_tests viwidd ${VIWID_DAEMON_PROCESS_TESTS} daemon_pipeline_test
+                 daemon_end_to_end_test daemon_persistence_test daemon_load_test)

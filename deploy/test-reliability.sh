@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# The reliability suites (docs/DEVELOPING.md "Reliability builds"), run by
+# .ci/run after the normal tests:
+#   build-asan  clang, AddressSanitizer + UndefinedBehaviorSanitizer (UB aborts),
+#               -O1, with the libFuzzer targets: the WHOLE test suite, then
+#               every fuzz target for VIWID_FUZZ_SECONDS each
+#   build-tsan  clang, ThreadSanitizer: viwidd and the daemon's tests (label daemon)
+# Each build directory is configured fresh (object files of an earlier run are
+# reused when still valid). Prints a summary with the time of each step; the
+# exit status is 0 only when every step passed.
+#
+#   VIWID_FUZZ_SECONDS  seconds per fuzz target (default 20)
+#   VIWID_WERROR        ON turns compiler warnings into errors (.ci/run sets it)
+#   RELIABILITY_ONLY    asan, fuzz or tsan: run only that part (asan builds
+#                       the fuzzers too; fuzz needs the asan build)
+set -uo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+./deploy/install-deps.sh || exit 1
+
+FUZZ_SECONDS=${VIWID_FUZZ_SECONDS:-20}
+ONLY=${RELIABILITY_ONLY:-}
+JOBS=$(nproc)
+# -O1: the sanitizers' usual optimization level (readable reports, about half
+# the compile time of -O3); NDEBUG as in the Release build the tests expect.
+OPT="-O1 -gline-tables-only -DNDEBUG"
+COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+        "-DCMAKE_CXX_FLAGS_RELEASE=$OPT" "-DCMAKE_C_FLAGS_RELEASE=$OPT"
+        -DVIWID_BUILD_BENCHMARKS=OFF -DVIWID_WERROR="${VIWID_WERROR:-OFF}")
+
+export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=print_stacktrace=1
+export TSAN_OPTIONS="suppressions=$PWD/test/sanitizers/tsan.supp:second_deadlock_stack=1"
+
+SUMMARY=()
+FAILED=0
+# step NAME COMMAND...: runs and times one step, records its outcome.
+step() {
+  local name=$1 start status
+  shift
+  echo "=== $name: $*"
+  start=$(date +%s)
+  "$@"
+  status=$?
+  local secs=$(($(date +%s) - start))
+  if ((status == 0)); then
+    SUMMARY+=("$(printf '%-28s ok      %4d s' "$name" "$secs")")
+  else
+    SUMMARY+=("$(printf '%-28s FAILED  %4d s (status %d)' "$name" "$secs" "$status")")
+    FAILED=1
+  fi
+  return "$status"
+}
+
+if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
+  if step "asan+ubsan configure" cmake --fresh -S . -B build-asan "${COMMON[@]}" \
+       -DVIWID_SANITIZE=address,undefined -DVIWID_FUZZ=ON \
+       -DVIWID_FUZZ_SECONDS="$FUZZ_SECONDS" >/dev/null &&
+     step "asan+ubsan build" cmake --build build-asan -j"$JOBS"; then
+    if [[ "$ONLY" != fuzz ]]; then
+      step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
+        --timeout 900 -LE fuzz
+    fi
+    # Two at a time: each fuzzer is one process on one core.
+    step "fuzz (${FUZZ_SECONDS} s/target)" ctest --test-dir build-asan --output-on-failure \
+      -j2 -L fuzz
+  fi
+fi
+
+if [[ -z "$ONLY" || "$ONLY" == tsan ]]; then
+  step "tsan configure" cmake --fresh -S . -B build-tsan "${COMMON[@]}" \
+    -DVIWID_SANITIZE=thread >/dev/null &&
+    step "tsan build (daemon)" cmake --build build-tsan -j"$JOBS" --target viwid_daemon_tests &&
+    step "tsan daemon tests" ctest --test-dir build-tsan --output-on-failure -j2 \
+      --timeout 900 -L daemon
+fi
+
+echo
+echo "=== reliability summary"
+printf '%s\n' "${SUMMARY[@]}"
+exit "$FAILED"

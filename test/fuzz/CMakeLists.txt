@@ -1,0 +1,63 @@
+# libFuzzer targets, one per parser of untrusted bytes (VIWID_FUZZ=ON, clang;
+# see cmake/sanitizers.cmake and docs/DEVELOPING.md "Reliability builds").
+#
+# ctest runs each for VIWID_FUZZ_SECONDS (label "fuzz") from the generated
+# seed corpus (build: test/fuzz/corpus/<name>, new finds are added there) and
+# the checked-in inputs of test/fuzz/corpus/<name> (past crashes: regressions).
+# A crash, leak, UB report or a 10 s hang fails the test; the input is saved
+# in test/fuzz/artifacts/ of the build tree.
+
+# name -> libraries it needs
+set(VIWID_FUZZ_TARGETS
+  envelope      "viwid_daemon;viwid_io"
+  pipeline      "viwid_daemon;viwid_io"
+  recording     "viwid_io"
+  config        "viwid_daemon;viwid_io"
+  map_file      "viwid_daemon;viwid_io"
+  tum           "viwid_tool_core"
+  bearings_csv  "viwid_tool_core"
+  ap_csv        "viwid_tool_core"
+  npy           "viwid_tool_core"
+  npz_csi       "viwid_tool_core;PkgConfig::LIBZIP")
+
+set(VIWID_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+set(VIWID_FUZZ_ARTIFACTS ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
+file(MAKE_DIRECTORY ${VIWID_FUZZ_ARTIFACTS})
+
+# The seed corpus, written at build time by the project's own writers.
+add_executable(fuzz_seeds fuzz_seeds.cc)
+target_include_directories(fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/test/clients)
+target_link_libraries(fuzz_seeds PRIVATE viwid_daemon_sim_feed viwid_tool_core PkgConfig::LIBZIP
+                      viwid_warnings)
+add_custom_command(
+  OUTPUT ${VIWID_FUZZ_CORPUS}/.generated
+  COMMAND fuzz_seeds ${VIWID_FUZZ_CORPUS}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/deploy/viwidd.textproto
+          ${VIWID_FUZZ_CORPUS}/config/viwidd.textproto
+  COMMAND ${CMAKE_COMMAND} -E touch ${VIWID_FUZZ_CORPUS}/.generated
+  DEPENDS fuzz_seeds ${CMAKE_SOURCE_DIR}/deploy/viwidd.textproto
+  COMMENT "Generating the fuzz seed corpus"
+  VERBATIM)
+add_custom_target(viwid_fuzz_corpus ALL DEPENDS ${VIWID_FUZZ_CORPUS}/.generated)
+
+list(LENGTH VIWID_FUZZ_TARGETS _n)
+math(EXPR _last "${_n} - 1")
+foreach(i RANGE 0 ${_last} 2)
+  math(EXPR j "${i} + 1")
+  list(GET VIWID_FUZZ_TARGETS ${i} name)
+  list(GET VIWID_FUZZ_TARGETS ${j} libs)
+  add_executable(fuzz_${name} fuzz_${name}.cc)
+  target_link_libraries(fuzz_${name} PRIVATE ${libs} viwid_warnings)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  add_dependencies(fuzz_${name} viwid_fuzz_corpus)
+  set(dirs ${VIWID_FUZZ_CORPUS}/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    list(APPEND dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  endif()
+  add_test(NAME fuzz_${name}
+           COMMAND fuzz_${name} -max_total_time=${VIWID_FUZZ_SECONDS} -timeout=10
+                   -rss_limit_mb=2048 -print_final_stats=1
+                   -artifact_prefix=${VIWID_FUZZ_ARTIFACTS}/${name}- ${dirs})
+  math(EXPR timeout "${VIWID_FUZZ_SECONDS} + 300")
+  set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT ${timeout})
+endforeach()
