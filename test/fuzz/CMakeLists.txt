@@ -7,19 +7,6 @@
 # A crash, leak, UB report or a 10 s hang fails the test; the input is saved
 # in test/fuzz/artifacts/ of the build tree.
 
-# name -> libraries it needs
-set(VIWID_FUZZ_TARGETS
-  envelope      "viwid_daemon;viwid_io"
-  pipeline      "viwid_daemon;viwid_io"
-  recording     "viwid_io"
-  config        "viwid_daemon;viwid_io"
-  map_file      "viwid_daemon;viwid_io"
-  tum           "viwid_tool_core"
-  bearings_csv  "viwid_tool_core"
-  ap_csv        "viwid_tool_core"
-  npy           "viwid_tool_core"
-  npz_csi       "viwid_tool_core;PkgConfig::LIBZIP")
-
 set(VIWID_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 set(VIWID_FUZZ_ARTIFACTS ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
 file(MAKE_DIRECTORY ${VIWID_FUZZ_ARTIFACTS})
@@ -40,16 +27,16 @@ add_custom_command(
   VERBATIM)
 add_custom_target(viwid_fuzz_corpus ALL DEPENDS ${VIWID_FUZZ_CORPUS}/.generated)
 
-list(LENGTH VIWID_FUZZ_TARGETS _n)
-math(EXPR _last "${_n} - 1")
-foreach(i RANGE 0 ${_last} 2)
-  math(EXPR j "${i} + 1")
-  list(GET VIWID_FUZZ_TARGETS ${i} name)
-  list(GET VIWID_FUZZ_TARGETS ${j} libs)
+# Builds every fuzzer and the corpus, nothing else.
+add_custom_target(viwid_fuzzers)
+
+# viwid_fuzz_target(NAME LIBRARIES...): fuzz_NAME from fuzz_NAME.cc, and its test.
+function(viwid_fuzz_target name)
   add_executable(fuzz_${name} fuzz_${name}.cc)
-  target_link_libraries(fuzz_${name} PRIVATE ${libs} viwid_warnings)
+  target_link_libraries(fuzz_${name} PRIVATE ${ARGN} viwid_warnings)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_dependencies(fuzz_${name} viwid_fuzz_corpus)
+  add_dependencies(viwid_fuzzers fuzz_${name})
   set(dirs ${VIWID_FUZZ_CORPUS}/${name})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
     list(APPEND dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
@@ -60,4 +47,15 @@ foreach(i RANGE 0 ${_last} 2)
                    -artifact_prefix=${VIWID_FUZZ_ARTIFACTS}/${name}- ${dirs})
   math(EXPR timeout "${VIWID_FUZZ_SECONDS} + 300")
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT ${timeout})
-endforeach()
+endfunction()
+
+viwid_fuzz_target(envelope viwid_daemon viwid_io)
+viwid_fuzz_target(pipeline viwid_daemon viwid_io)
+viwid_fuzz_target(recording viwid_io)
+viwid_fuzz_target(config viwid_daemon viwid_io)
+viwid_fuzz_target(map_file viwid_daemon viwid_io)
+viwid_fuzz_target(tum viwid_tool_core)
+viwid_fuzz_target(bearings_csv viwid_tool_core)
+viwid_fuzz_target(ap_csv viwid_tool_core)
+viwid_fuzz_target(npy viwid_tool_core)
+viwid_fuzz_target(npz_csi viwid_tool_core PkgConfig::LIBZIP)
