@@ -12,10 +12,24 @@ add_custom_command(OUTPUT ${VIWID_PLOT_CC}
   COMMENT "Embedding the plot script"
   VERBATIM)
 
-add_library(viwid_tool_core STATIC
+# The readers and writers of users' files (TUM, bearings CSV, AP CSV/JSON,
+# .npy/.npz): no sockets, no estimator, so the fuzz targets of test/fuzz build
+# them alone.
+add_library(viwid_tool_formats STATIC
   src/ap_map_io.cc
-  src/args.cc
   src/bearings_csv.cc
+  src/json.cc
+  src/npy.cc
+  src/npz.cc
+  src/npz_csi.cc
+  src/text.cc
+  src/tum.cc)
+target_include_directories(viwid_tool_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(viwid_tool_formats PUBLIC viwid_io viwid_proto Eigen3::Eigen
+                      PRIVATE PkgConfig::LIBZIP viwid_warnings)
+
+add_library(viwid_tool_core STATIC
+  src/args.cc
   src/cmd_calibrate.cc
   src/cmd_eval.cc
   src/cmd_import.cc
@@ -32,20 +46,14 @@ add_library(viwid_tool_core STATIC
   src/eval_report.cc
   src/flow_control.cc
   src/importer.cc
-  src/json.cc
-  src/npy.cc
-  src/npz.cc
-  src/npz_csi.cc
   src/offline_run.cc
   src/plots.cc
   src/progress.cc
   src/simulate.cc
-  src/text.cc
-  src/tum.cc
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
-  PUBLIC viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
+  PUBLIC viwid_tool_formats viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
   PRIVATE PkgConfig::LIBZIP viwid_warnings)
 
 add_executable(viwid src/main.cc)

@@ -14,7 +14,7 @@ file(MAKE_DIRECTORY ${VIWID_FUZZ_ARTIFACTS})
 # The seed corpus, written at build time by the project's own writers.
 add_executable(fuzz_seeds fuzz_seeds.cc)
 target_include_directories(fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/test/clients)
-target_link_libraries(fuzz_seeds PRIVATE viwid_daemon_sim_feed viwid_tool_core PkgConfig::LIBZIP
+target_link_libraries(fuzz_seeds PRIVATE viwid_daemon_sim_feed viwid_tool_formats PkgConfig::LIBZIP
                       viwid_warnings)
 add_custom_command(
   OUTPUT ${VIWID_FUZZ_CORPUS}/.generated
@@ -29,13 +29,13 @@ add_custom_target(viwid_fuzz_corpus ALL DEPENDS ${VIWID_FUZZ_CORPUS}/.generated)
 
 # Builds every fuzzer and the corpus, nothing else.
 add_custom_target(viwid_fuzzers)
+add_dependencies(viwid_fuzzers viwid_fuzz_corpus)
 
 # viwid_fuzz_target(NAME LIBRARIES...): fuzz_NAME from fuzz_NAME.cc, and its test.
 function(viwid_fuzz_target name)
   add_executable(fuzz_${name} fuzz_${name}.cc)
   target_link_libraries(fuzz_${name} PRIVATE ${ARGN} viwid_warnings)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
-  add_dependencies(fuzz_${name} viwid_fuzz_corpus)
   add_dependencies(viwid_fuzzers fuzz_${name})
   set(dirs ${VIWID_FUZZ_CORPUS}/${name})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
@@ -54,8 +54,8 @@ viwid_fuzz_target(pipeline viwid_daemon viwid_io)
 viwid_fuzz_target(recording viwid_io)
 viwid_fuzz_target(config viwid_daemon viwid_io)
 viwid_fuzz_target(map_file viwid_daemon viwid_io)
-viwid_fuzz_target(tum viwid_tool_core)
-viwid_fuzz_target(bearings_csv viwid_tool_core)
-viwid_fuzz_target(ap_csv viwid_tool_core)
-viwid_fuzz_target(npy viwid_tool_core)
-viwid_fuzz_target(npz_csi viwid_tool_core PkgConfig::LIBZIP)
+viwid_fuzz_target(tum viwid_tool_formats)
+viwid_fuzz_target(bearings_csv viwid_tool_formats)
+viwid_fuzz_target(ap_csv viwid_tool_formats)
+viwid_fuzz_target(npy viwid_tool_formats)
+viwid_fuzz_target(npz_csi viwid_tool_formats PkgConfig::LIBZIP)
