@@ -4,8 +4,14 @@
 #include <cstdint>
 #include <string>
 
+#include "quiet_glog.h"
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/io/config.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceLogs();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > viwid::io::kMaxConfigBytes) return 0;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "quiet_glog.h"
 #include "viwid/daemon/counters.h"
 #include "viwid/daemon/pipeline.h"
 #include "viwid/daemon/pipeline_options.h"
@@ -46,6 +47,11 @@ void Translate(const viwid::v1::Envelope& env) {
 
 }  // namespace
 
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceLogs();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const size_t max_bytes = viwid::io::DefaultDaemonConfig().limits().max_message_bytes();
   viwid::v1::Envelope env;
@@ -64,5 +70,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   viwid::daemon::PipelineOutput out;
   pipeline->Process(std::move(env), &out);
   pipeline->Flush(&out);
+  // The pipeline catches exceptions of the cores as a last line of defence;
+  // for input that passed the validators, one is a bug.
+  if (counters.other.Get("pipeline/core_exception") != 0) __builtin_trap();
   return 0;
 }

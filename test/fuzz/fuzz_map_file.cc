@@ -6,9 +6,15 @@
 #include <string_view>
 #include <vector>
 
+#include "quiet_glog.h"
 #include "viwid/daemon/translate.h"
 #include "viwid/io/config.h"
 #include "viwid/io/map_file.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceLogs();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   viwid::v1::MapFile file;

@@ -4,8 +4,14 @@
 #include <cstdint>
 #include <string>
 
+#include "quiet_logs.h"
 #include "viwid/tool/errors.h"
 #include "viwid/tool/npy.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceProtobufLogs();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   viwid::tool::NpyArray a;

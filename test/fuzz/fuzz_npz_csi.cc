@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "npz_frames.h"
+#include "quiet_logs.h"
 #include "viwid/tool/errors.h"
 #include "viwid/tool/npz_csi.h"
 
@@ -19,9 +20,10 @@ namespace {
 
 const std::string& TempPath() {
   static const std::string path = [] {
+    // tmpfs when there is one: a file is written per input.
     const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && dir[0] ? dir : "/tmp") + "/viwid_fuzz_npz_" +
-           std::to_string(getpid()) + ".npz";
+    std::string where = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : (dir && dir[0] ? dir : "/tmp");
+    return where + "/viwid_fuzz_npz_" + std::to_string(getpid()) + ".npz";
   }();
   return path;
 }
@@ -43,6 +45,11 @@ bool WriteNpz(const std::string& path, const std::map<std::string, std::string>&
 }
 
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceProtobufLogs();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::map<std::string, std::string> members = viwid::fuzz::SplitNpzFrames(data, size);

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "quiet_glog.h"
 #include "viwid/daemon/counters.h"
 #include "viwid/daemon/pipeline.h"
 #include "viwid/daemon/pipeline_options.h"
@@ -33,6 +34,11 @@ const viwid::daemon::PipelineOptions& Options() {
 
 }  // namespace
 
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceLogs();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const size_t max_bytes = viwid::io::DefaultDaemonConfig().limits().max_message_bytes();
   viwid::daemon::DaemonCounters counters;
@@ -54,6 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   out.Clear();
   pipeline->Flush(&out);
+  // The pipeline catches exceptions of the cores as a last line of defence;
+  // for input that passed the validators, one is a bug.
+  if (counters.other.Get("pipeline/core_exception") != 0) __builtin_trap();
   pipeline->ApMap();
   return 0;
 }

@@ -5,8 +5,14 @@
 #include <sstream>
 #include <string>
 
+#include "quiet_logs.h"
 #include "viwid/io/recording.h"
 #include "viwid/io/validate.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  viwid::fuzz::SilenceProtobufLogs();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
