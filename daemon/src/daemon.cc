@@ -239,6 +239,14 @@ class Daemon::Impl {
     if (e.allow_insecure_remote()) {
       LOG(WARNING) << "endpoints.allow_insecure_remote has no effect: CurveZMQ is configured";
     }
+    bool any_tcp = false;
+    for (const std::string* ep : {&endpoints_.input, &endpoints_.publish, &endpoints_.control}) {
+      any_tcp = any_tcp || ep->rfind("tcp://", 0) == 0;
+    }
+    if (!any_tcp) {
+      LOG(WARNING) << "CurveZMQ keys are configured but no endpoint is tcp://: they protect "
+                      "nothing (ipc:// is never authenticated)";
+    }
     return true;
   }
 

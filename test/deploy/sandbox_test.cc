@@ -6,11 +6,15 @@
 // SystemCallFilter=, RestrictAddressFamilies=, MemoryDenyWriteExecute=,
 // ProtectSystem=strict (writes only in the state and runtime directories),
 // ProtectHome=, ProcSubset=pid and PrivateDevices=. A hardening line that
-// would kill or break the daemon on a real system fails here first.
+// would kill or break the daemon on a real system fails here first. A second
+// session runs the CurveZMQ path (keys, TCP on loopback, the ZAP handler, an
+// allowed and a denied client) against the same rules.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <functional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -82,19 +86,18 @@ class Sandbox : public ::testing::Test {
     ASSERT_EQ(mkdir(state_.c_str(), 0700), 0);
   }
 
-  // Runs the session; returns the parsed trace.
-  StraceLog TraceSession() {
-    const std::string rec = dir_.path() + "/office.viwidrec";
-    const CommandResult sim = RunCommand({BuildPaths::ViwidTool(), "simulate", "--output", rec,
-                                          "--duration", "30", "--csi", "--seed", "3"},
-                                         seconds(120));
-    EXPECT_EQ(sim.exit_status, 0) << sim.output;
-
+  // Runs viwidd as ExecStart= does (with `config` instead of the shipped
+  // configuration when given) under strace, runs `session` once it is ready,
+  // stops it with SIGTERM; returns the parsed trace.
+  StraceLog TraceDaemon(const std::string& config, const std::function<void()>& session) {
     NotifySocket ns(dir_.path() + "/notify");
     EXPECT_TRUE(ns.ok());
     std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512", "-o",
                                      trace_path(),         "--"};
-    for (const std::string& a : ExecStartArgv(SourceUnit())) argv.push_back(a);
+    for (const std::string& a : ExecStartArgv(SourceUnit())) {
+      const bool shipped = a == BuildPaths::SourceDir() + "/deploy/viwidd.textproto";
+      argv.push_back(shipped && !config.empty() ? config : a);
+    }
     // The environment systemd gives the service (HOME of the postinst's user).
     Child tracer(argv,
                  {{"NOTIFY_SOCKET", ns.path()},
@@ -108,7 +111,24 @@ class Sandbox : public ::testing::Test {
     const bool ready =
         ns.ReadUntil([](const Notification& n) { return n.Has("READY=1"); }, seconds(60));
     EXPECT_TRUE(ready) << ReadFile(dir_.path() + "/viwidd.log");
-    if (ready) {
+    if (ready) session();
+    // SIGTERM to viwidd itself (the trace's first pid), as systemd stops it.
+    StraceLog early = ParseStrace(ReadFile(trace_path()));
+    EXPECT_GT(early.first_pid, 0);
+    if (early.first_pid > 0) kill(early.first_pid, SIGTERM);
+    EXPECT_EQ(tracer.Wait(seconds(60)), std::optional<int>(0))
+        << ReadFile(dir_.path() + "/viwidd.log");
+    return ParseStrace(ReadFile(trace_path()));
+  }
+
+  // The realistic session: raw CSI replayed at full speed, status, map save.
+  StraceLog TraceSession() {
+    const std::string rec = dir_.path() + "/office.viwidrec";
+    const CommandResult sim = RunCommand({BuildPaths::ViwidTool(), "simulate", "--output", rec,
+                                          "--duration", "30", "--csi", "--seed", "3"},
+                                         seconds(120));
+    EXPECT_EQ(sim.exit_status, 0) << sim.output;
+    StraceLog log = TraceDaemon("", [&] {
       const CommandResult replay = RunCommand(
           {BuildPaths::ViwidTool(), "replay", rec, "--fast", "--runtime-dir", run_}, seconds(120));
       EXPECT_EQ(replay.exit_status, 0) << replay.output;
@@ -119,15 +139,44 @@ class Sandbox : public ::testing::Test {
       const CommandResult save =
           RunCommand({BuildPaths::ViwidTool(), "map", "save", "--runtime-dir", run_});
       EXPECT_EQ(save.exit_status, 0) << save.output;
-    }
-    // SIGTERM to viwidd itself (the trace's first pid), as systemd stops it.
-    StraceLog early = ParseStrace(ReadFile(trace_path()));
-    EXPECT_GT(early.first_pid, 0);
-    if (early.first_pid > 0) kill(early.first_pid, SIGTERM);
-    EXPECT_EQ(tracer.Wait(seconds(60)), std::optional<int>(0))
-        << ReadFile(dir_.path() + "/viwidd.log");
+    });
     EXPECT_TRUE(Exists(state_ + "/ap_map.bin"));
-    return ParseStrace(ReadFile(trace_path()));
+    return log;
+  }
+
+  // The CurveZMQ session: control on TCP behind CURVE, one allowed client
+  // and one with an unknown key (keys from the real `viwid keygen`).
+  StraceLog TraceCurveSession() {
+    const std::string keys = dir_.path() + "/keys";
+    auto keygen = [](const std::string& out, const std::string& name) {
+      const CommandResult r =
+          RunCommand({BuildPaths::ViwidTool(), "keygen", "--output", out, "--name", name});
+      EXPECT_EQ(r.exit_status, 0) << r.output;
+      return out + "/" + name;
+    };
+    const std::string server = keygen(keys, "server");
+    const std::string base = keygen(dir_.path() + "/base", "base");
+    const std::string intruder = keygen(dir_.path() + "/intruder", "intruder");
+    EXPECT_EQ(mkdir((keys + "/clients").c_str(), 0755), 0);
+    EXPECT_TRUE(WriteFile(keys + "/clients/base.key", ReadFile(base + ".key")));
+    // On loopback (IPAddressAllow=localhost); a port per process, so that
+    // parallel runs of this test do not meet.
+    const std::string control = "tcp://127.0.0.1:" + std::to_string(40000 + getpid() % 20000);
+    const std::string config = dir_.path() + "/curve.textproto";
+    EXPECT_TRUE(WriteFile(
+        config, "endpoints { control: \"" + control + "\" curve_secret_key_file: \"" + server +
+                    ".secret\" curve_allowed_clients_dir: \"" + keys + "/clients\" }\n"));
+    return TraceDaemon(config, [&] {
+      const CommandResult in =
+          RunCommand({BuildPaths::ViwidTool(), "status", "--endpoint", control, "--server-key",
+                      server + ".key", "--client-key", base, "--timeout-ms", "10000"});
+      EXPECT_EQ(in.exit_status, 0) << in.output;
+      EXPECT_NE(in.output.find("auth/allowed"), std::string::npos) << in.output;
+      const CommandResult out =
+          RunCommand({BuildPaths::ViwidTool(), "status", "--endpoint", control, "--server-key",
+                      server + ".key", "--client-key", intruder, "--timeout-ms", "300"});
+      EXPECT_EQ(out.exit_status, 1) << out.output;
+    });
   }
 
   std::string trace_path() const { return dir_.path() + "/trace"; }
@@ -136,18 +185,20 @@ class Sandbox : public ::testing::Test {
   std::string run_, state_;
 };
 
-TEST_F(Sandbox, EverythingTheDaemonDoesIsAllowedByTheUnit) {
-  const StraceLog log = TraceSession();
-  ASSERT_FALSE(log.syscalls.empty());
+// Every system call, socket family, mapping and path in `log` is one the
+// unit allows; returns the number of writes below the state directory.
+size_t ExpectAllowedByTheUnit(const StraceLog& log, const std::string& run,
+                              const std::string& state) {
+  EXPECT_FALSE(log.syscalls.empty());
 
   // SystemCallFilter=: every call made is in the allowed set.
   const CommandResult groups_out =
       RunCommand({BuildPaths::SystemdAnalyze(), "syscall-filter", "--no-pager"});
-  ASSERT_EQ(groups_out.exit_status, 0) << groups_out.output;
+  EXPECT_EQ(groups_out.exit_status, 0) << groups_out.output;
   const auto groups = ParseSyscallGroups(groups_out.output);
-  ASSERT_GT(groups.count("@system-service"), 0u);
+  EXPECT_GT(groups.count("@system-service"), 0u);
   const std::vector<std::string> filter = UnitValues("SystemCallFilter");
-  ASSERT_FALSE(filter.empty());
+  EXPECT_FALSE(filter.empty());
   const std::set<std::string> allowed = AllowedSyscalls(filter, groups);
   for (const std::string& s : log.syscalls) {
     EXPECT_EQ(allowed.count(s), 1u) << "viwidd calls " << s << ", which SystemCallFilter= denies";
@@ -176,10 +227,10 @@ TEST_F(Sandbox, EverythingTheDaemonDoesIsAllowedByTheUnit) {
   for (const PathAccess& a : log.paths) {
     const std::string what = a.syscall + " " + a.path;
     if (a.write) {
-      const bool ok = Under(a.path, run_) || Under(a.path, state_) || ProcessEntry(a.path) ||
+      const bool ok = Under(a.path, run) || Under(a.path, state) || ProcessEntry(a.path) ||
                       a.path == "/dev/null";
       EXPECT_TRUE(ok) << "write outside the state/runtime directories: " << what;
-      writes_in_state += Under(a.path, state_);
+      writes_in_state += Under(a.path, state);
     }
     EXPECT_EQ(a.path[0], '/') << "relative path: " << what;
     for (const char* hidden : {"/home", "/root", "/run/user"}) {
@@ -192,7 +243,19 @@ TEST_F(Sandbox, EverythingTheDaemonDoesIsAllowedByTheUnit) {
       EXPECT_TRUE(PrivateDevice(a.path)) << "PrivateDevices= hides " << what;
     }
   }
-  EXPECT_GT(writes_in_state, 0u) << "the checkpoint was never written?";
+  return writes_in_state;
+}
+
+TEST_F(Sandbox, EverythingTheDaemonDoesIsAllowedByTheUnit) {
+  const StraceLog log = TraceSession();
+  EXPECT_GT(ExpectAllowedByTheUnit(log, run_, state_), 0u) << "the checkpoint was never written?";
+}
+
+TEST_F(Sandbox, TheCurveZmqPathIsAllowedByTheUnit) {
+  const StraceLog log = TraceCurveSession();
+  EXPECT_TRUE(log.socket_families.count("AF_INET") + log.socket_families.count("AF_INET6") > 0)
+      << "no TCP socket in the CurveZMQ session?";
+  ExpectAllowedByTheUnit(log, run_, state_);
 }
 
 TEST(SandboxChecks, CatchWhatTheUnitWouldRefuse) {
@@ -203,6 +266,9 @@ TEST(SandboxChecks, CatchWhatTheUnitWouldRefuse) {
       "100 mprotect(0x7f0000000000, 4096, PROT_READ|PROT_EXEC) = 0\n"
       "101 openat(3</var/lib/viwid>, \"ap_map.bin\", O_WRONLY|O_CREAT|O_TRUNC, 0600) = 4\n"
       "101 openat(AT_FDCWD, \"/proc/meminfo\", O_RDONLY) = 5</proc/meminfo>\n"
+      "101 bind(6<TCPv6:[7]>, {sa_family=AF_INET6, sin6_port=htons(7703), "
+      "sin6_flowinfo=htonl(0), inet_pton(AF_INET6, \"::ffff:127.0.0.1\", &sin6_addr), "
+      "sin6_scope_id=0}, 28) = 0\n"
       "101 mount(\"x\", \"/y\", NULL, 0, NULL) = -1 EPERM (Operation not permitted)\n";
   const StraceLog log = ParseStrace(trace);
   EXPECT_EQ(log.first_pid, 100);

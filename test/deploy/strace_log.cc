@@ -36,6 +36,11 @@ bool OpensForWriting(const std::string& args) {
 }
 
 void AddPaths(const std::string& name, const std::string& args, StraceLog* log) {
+  // bind() and connect() name a file only for AF_UNIX; an IP address is no path.
+  if ((name == "bind" || name == "connect") &&
+      args.find("sa_family=AF_UNIX") == std::string::npos) {
+    return;
+  }
   // Optional dirfd (AT_FDCWD, or "3</dir>" with -y), then a quoted string.
   static const std::regex path_arg(R"re((?:(AT_FDCWD|\d+<([^>]*)>), )?"((?:[^"\\]|\\.)*)")re");
   const bool write =
