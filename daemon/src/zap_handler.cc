@@ -29,6 +29,10 @@ ZapHandler::ZapHandler(zmq::context_t& context, std::string allowed_clients_dir,
       rt_(rt),
       zap_(context, zmq::socket_type::rep) {
   zap_.set(zmq::sockopt::linger, 0);
+  // A reply goes to libzmq's own session over inproc; it can only wait if
+  // that pipe is full. A REP that failed to reply could never take the next
+  // request, so wait (bounded) rather than give up at once.
+  zap_.set(zmq::sockopt::sndtimeo, 1000);
   zap_.bind(kZapEndpoint);
 }
 
@@ -109,7 +113,7 @@ void ZapHandler::HandleRequest() {
   }
   std::vector<zmq::const_buffer> reply;
   for (const std::string& f : d.reply) reply.push_back(zmq::buffer(f));
-  if (!zmq::send_multipart(zap_, reply, zmq::send_flags::dontwait)) {
+  if (!zmq::send_multipart(zap_, reply)) {
     rt_->counters.dropped.Add("zap_reply");
   }
 }
