@@ -228,6 +228,19 @@ bool WaitForTopic(Subscriber* sub, const std::string& topic, std::chrono::millis
   return false;
 }
 
+std::unique_ptr<Subscriber> StartSubscribed(DaemonProcess* d, const std::string& config_text,
+                                            std::vector<std::string> topics, std::string* error) {
+  d->SetConfig(config_text);
+  if (!d->Start(error)) return nullptr;
+  topics.push_back("status");
+  auto sub = std::make_unique<Subscriber>(d->context(), d->publish_endpoint(), topics);
+  if (!WaitForTopic(sub.get(), "status", std::chrono::seconds(5))) {
+    *error = "no status from the daemon";
+    return nullptr;
+  }
+  return sub;
+}
+
 bool Replay(Producer* producer, Subscriber* sub, const std::vector<v1::Envelope>& envelopes,
             size_t max_outstanding, std::vector<v1::PoseEstimate>* poses,
             std::chrono::milliseconds tail_timeout) {

@@ -6,12 +6,12 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
-
 #include <zmq.hpp>
 
 #include "viwid/v1/control.pb.h"
@@ -96,6 +96,12 @@ class Subscriber {
 // Waits until the subscription is live: keeps polling until a message of
 // `topic` (e.g. the 1 Hz "status") arrives, or `timeout` passes.
 bool WaitForTopic(Subscriber* sub, const std::string& topic, std::chrono::milliseconds timeout);
+
+// Starts `d` with `config_text` and subscribes to `topics` plus "status";
+// returns the subscriber once the first status arrived (the subscription is
+// live), or nullptr with the reason in *error.
+std::unique_ptr<Subscriber> StartSubscribed(DaemonProcess* d, const std::string& config_text,
+                                            std::vector<std::string> topics, std::string* error);
 
 // Sends `envelopes` in order as fast as the daemon takes them: never more
 // than `max_outstanding` odometry messages ahead of the poses received on

@@ -14,17 +14,6 @@ namespace viwid::daemon::testing {
 
 namespace {
 
-v1::Envelope BearingEnvelope(const sim::SimulatedBearing& b) {
-  v1::Envelope e;
-  auto* m = e.mutable_bearing();
-  m->set_timestamp_ns(b.t_ns);
-  m->set_ap_mac(b.ap_id);
-  m->set_azimuth_rad(b.azimuth_rad);
-  m->set_rssi_dbm(b.rssi_dbm);
-  m->set_front_back_ambiguous(b.front_back_ambiguous);
-  return e;
-}
-
 void AddCsi(const FeedOptions& o, const sim::SimulatedRun& run, std::vector<v1::Envelope>* out) {
   CsiSynthesizer synth(run, 20, o.csi_snr_db, o.seed);
   std::mt19937_64 rng(o.seed * 104729 + 3);
@@ -47,6 +36,17 @@ int64_t TimeOf(const v1::Envelope& e) {
 }
 
 }  // namespace
+
+v1::Envelope BearingEnvelope(const sim::SimulatedBearing& b) {
+  v1::Envelope e;
+  auto* m = e.mutable_bearing();
+  m->set_timestamp_ns(b.t_ns);
+  m->set_ap_mac(b.ap_id);
+  m->set_azimuth_rad(b.azimuth_rad);
+  m->set_rssi_dbm(b.rssi_dbm);
+  m->set_front_back_ambiguous(b.front_back_ambiguous);
+  return e;
+}
 
 v1::Envelope OdometryEnvelope(const sim::OdometrySample& s) {
   v1::Envelope e;

@@ -44,6 +44,8 @@ Feed MakeFeed(const FeedOptions& options);
 
 // The robot-side envelope of one odometry sample.
 v1::Envelope OdometryEnvelope(const sim::OdometrySample& s);
+// The robot-side envelope of one simulated bearing.
+v1::Envelope BearingEnvelope(const sim::SimulatedBearing& b);
 
 // Raw CSI of the run's APs as the 19 mm square array receives it at any
 // time: image sources of each AP in the floor's outer walls, floor and

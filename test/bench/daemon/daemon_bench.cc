@@ -24,14 +24,15 @@
 #include <sstream>
 #include <string>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
+#include "bench_measure.h"
 #include "daemon_harness.h"
 #include "sim_feed.h"
 
 using namespace viwid;
 using namespace viwid::daemon::testing;
+using namespace viwid::daemon::bench;
 
 namespace {
 
@@ -62,50 +63,6 @@ bool Parse(int argc, char** argv, Args* a) {
   return a->duration_s > 0 && a->speed > 0 && (a->bandwidth == 20 || a->bandwidth == 80);
 }
 
-// utime + stime of a process, seconds (/proc/<pid>/stat fields 14 and 15).
-double CpuSeconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  std::getline(in, line);
-  const auto close = line.rfind(')');
-  if (close == std::string::npos) return 0;
-  std::istringstream rest(line.substr(close + 2));
-  std::string field;
-  double utime = 0, stime = 0;
-  for (int i = 3; i <= 15 && rest >> field; ++i) {
-    if (i == 14) utime = std::stod(field);
-    if (i == 15) stime = std::stod(field);
-  }
-  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
-// VmRSS and VmHWM, bytes.
-void Memory(pid_t pid, double* rss, double* hwm) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string key;
-  double kb = 0;
-  std::string unit;
-  while (in >> key) {
-    if (key == "VmRSS:" && in >> kb >> unit) *rss = kb * 1024;
-    else if (key == "VmHWM:" && in >> kb >> unit) *hwm = kb * 1024;
-  }
-}
-
-// The machine's 1-minute load average: latency depends on it (other work on
-// the same cores delays every thread wake-up).
-double LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double l = NAN;
-  in >> l;
-  return l;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,17 +80,14 @@ int main(int argc, char** argv) {
   CsiSynthesizer csi(run, args.bandwidth, 25.0, args.seed);
 
   DaemonProcess d;
-  d.SetConfig(MatchingConfigText(run) + args.config);
   std::string error;
-  if (!d.Start(&error)) {
+  const std::unique_ptr<Subscriber> subscriber =
+      StartSubscribed(&d, MatchingConfigText(run) + args.config, {"pose"}, &error);
+  if (!subscriber) {
     std::cerr << error << std::endl;
     return 1;
   }
-  Subscriber sub(d.context(), d.publish_endpoint(), {"pose", "status"});
-  if (!WaitForTopic(&sub, "status", std::chrono::seconds(5))) {
-    std::cerr << "no status from the daemon" << std::endl;
-    return 1;
-  }
+  Subscriber& sub = *subscriber;
 
   // Send times by odometry timestamp; the receiver thread matches poses.
   std::mutex mu;
@@ -215,16 +169,11 @@ int main(int argc, char** argv) {
   const double data_s = static_cast<double>(run.odometry.back().t_ns - t0) * 1e-9;
   const double wall_s = std::chrono::duration<double>(wall_end - wall0).count();
   // RSS growth: least-squares slope over data time after the warm-up.
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
+  std::vector<std::pair<double, double>> after_warmup;
   for (const auto& s : samples) {
-    if (s.data_s < args.warmup_fraction * data_s) continue;
-    sx += s.data_s;
-    sy += s.rss;
-    sxx += s.data_s * s.data_s;
-    sxy += s.data_s * s.rss;
-    n += 1;
+    if (s.data_s >= args.warmup_fraction * data_s) after_warmup.emplace_back(s.data_s, s.rss);
   }
-  const double slope = n > 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;  // bytes / s
+  const double slope = Slope(after_warmup);  // bytes / s
   const double growth_mb_h = slope * 3600.0 / 1e6;
   const double cpu_per_hour = cpu_total / data_s * 3600.0;
   const double core_pct = cpu_total / data_s * 100.0;
