@@ -375,6 +375,11 @@ int main(int argc, char** argv) {
     }
   }
   const bool hours_compared = !first_hour.empty() && !last_hour.empty();
+  std::vector<double> all_viwid, all_odometry;  // the whole run
+  for (const Slice& s : slices) {
+    all_viwid.insert(all_viwid.end(), s.viwid_err.begin(), s.viwid_err.end());
+    all_odometry.insert(all_odometry.end(), s.odometry_err.begin(), s.odometry_err.end());
+  }
   const bool last_hour_ok = hours_compared && Median(last_hour) <= Median(first_hour) &&
                             Percentile(last_hour, 0.9) <= Percentile(first_hour, 0.9);
   const bool growth_ok = std::isfinite(rss_growth) && rss_growth <= args.growth_limit_mb_h;
@@ -433,6 +438,9 @@ int main(int argc, char** argv) {
       tol * 100, join(slower_tail).c_str());
   std::printf("slices less accurate than the first by > %.0f%% (viwid XY median/p90): %s: %s\n",
               tol * 100, join(less_accurate).c_str(), less_accurate.empty() ? "MET" : "NOT MET");
+  std::printf("whole run: viwid XY median %.3f m, p90 %.3f m; odometry alone %.3f m, %.3f m\n",
+              Median(all_viwid), Percentile(all_viwid, 0.9), Median(all_odometry),
+              Percentile(all_odometry, 0.9));
   if (hours_compared) {
     std::printf("last hour vs first hour, viwid XY median %.3f vs %.3f m, p90 %.3f vs %.3f m: %s\n",
                 Median(last_hour), Median(first_hour), Percentile(last_hour, 0.9),
@@ -459,7 +467,11 @@ int main(int argc, char** argv) {
     << ", \"growth_ok\": " << (growth_ok ? "true" : "false")
     << ", \"slower_slices\": " << list(slower) << ", \"slower_tail_slices\": " << list(slower_tail)
     << ", \"less_accurate_slices\": " << list(less_accurate)
-    << ", \"slices_ok\": " << (slower.empty() && less_accurate.empty() ? "true" : "false");
+    << ", \"slices_ok\": " << (slower.empty() && less_accurate.empty() ? "true" : "false")
+    << ", \"viwid_xy_median_m\": " << Num(Median(all_viwid))
+    << ", \"viwid_xy_p90_m\": " << Num(Percentile(all_viwid, 0.9))
+    << ", \"odometry_xy_median_m\": " << Num(Median(all_odometry))
+    << ", \"odometry_xy_p90_m\": " << Num(Percentile(all_odometry, 0.9));
   if (hours_compared) {
     o << ", \"first_hour_xy_median_m\": " << Num(Median(first_hour))
       << ", \"first_hour_xy_p90_m\": " << Num(Percentile(first_hour, 0.9))
