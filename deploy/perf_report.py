@@ -311,7 +311,11 @@ def main():
            "deploy/perf-report.sh           # full (~35 min on 2 shared cores)",
            "deploy/perf-report.sh --quick   # ~5 min, indicative only", "```", "",
            "The script lists each benchmark's exact command line; raw outputs land in "
-           "`build-perf/perf-raw/`.", ""]
+           "`<build dir>/perf-raw/` (default `build-perf/perf-raw/`). Single benchmarks: "
+           "`csi_bench`, `csi_accuracy` (docs/csi_frontend.md), "
+           "`viwid_bench_estimator_latency`, `viwid_bench_estimator_accuracy` "
+           "(docs/estimator.md), `daemon_bench` (docs/daemon.md), "
+           "`test/bench/soak/viwid_soak --help`.", ""]
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "report.md"), "w") as f:
         f.write("\n".join(md))
