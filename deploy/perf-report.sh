@@ -6,7 +6,7 @@
 #
 #   deploy/perf-report.sh [--quick] [--build-dir DIR] [--out DIR]
 #
-# Full: ~35 min on the 2-core development VM (the daemon benchmark alone is
+# Full: ~25-35 min on the 2-core development VM (the daemon benchmark alone is
 # 3 x 5 min at the real-time rate, the soak 3 h of data). --quick: fewer
 # repetitions, shorter runs, a 30-minute soak: ~5 min; its figures are
 # indicative only (the report says which mode produced it).

@@ -308,7 +308,7 @@ def main():
            "full RSS timeline is in `docs/perf/soak.txt` and `report.json`.", "",
            soak_table(s), "",
            "## Reproduce", "", "```",
-           "deploy/perf-report.sh           # full (~35 min on 2 shared cores)",
+           "deploy/perf-report.sh           # full (~25-35 min on 2 shared cores)",
            "deploy/perf-report.sh --quick   # ~5 min, indicative only", "```", "",
            "The script lists each benchmark's exact command line; raw outputs land in "
            "`<build dir>/perf-raw/` (default `build-perf/perf-raw/`). Single benchmarks: "
