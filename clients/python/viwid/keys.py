@@ -44,7 +44,10 @@ def read_key_file(path, secret=False):
     """The key in a key file, as str; raises KeyFileError."""
     what = "CurveZMQ %s key file '%s'" % ("secret" if secret else "public", path)
     try:
-        with open(path, "rb") as f:
+        # O_NONBLOCK: a FIFO (or device) must be refused below, not block the
+        # open waiting for a writer; the C++ reader opens the same way.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+        with os.fdopen(fd, "rb") as f:
             st = os.fstat(f.fileno())
             if not stat.S_ISREG(st.st_mode):
                 raise KeyFileError(what + ": not a regular file")

@@ -7,6 +7,7 @@ receives nothing. Run by ctest:
 """
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -96,6 +97,31 @@ class CurveTest(unittest.TestCase):
             self.assertIsNone(sub.receive(1000))  # status goes out every 0.2 s
         with viwid.ControlClient(self.eps.control, curve=self.allowed) as c:
             self.assertGreaterEqual(c.status().rejected["auth/unknown_key"], 2)
+
+
+class KeyFileTest(unittest.TestCase):
+    """The key file reader alone (no daemon): what it refuses, and how."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="viwid-pykeys-")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_a_fifo_is_refused_not_waited_on(self):
+        fifo = os.path.join(self.dir, "server.key")
+        os.mkfifo(fifo, 0o644)
+        # A blocking open() would wait for a writer forever: SIGALRM turns
+        # that into a failure instead of a hung test.
+        def blocked(*_):
+            raise AssertionError("read_key_file blocked on a FIFO")
+        signal.signal(signal.SIGALRM, blocked)
+        signal.alarm(5)
+        try:
+            with self.assertRaisesRegex(viwid.KeyFileError, "not a regular file"):
+                viwid.read_key_file(fifo)
+        finally:
+            signal.alarm(0)
 
 
 if __name__ == "__main__":
