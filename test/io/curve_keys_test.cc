@@ -80,7 +80,9 @@ TEST(CurveKeys, MalformedFilesAreRefusedNamingTheFile) {
   std::string key, error;
   for (const std::string& text :
        {std::string("# only a comment\n"), std::string(kPublic) + "\n" + kSecret + "\n",
-        std::string(kPublic).substr(0, 30) + "\n", std::string(5000, '#')}) {
+        std::string(kPublic).substr(0, 30) + "\n", std::string(5000, '#'),
+        // Only ' ', '\t' and '\r' are trimmed (keys.py trims the same).
+        std::string(kPublic) + "\v\n", "\f" + std::string(kPublic) + "\n"}) {
     const std::string p = d.Write("bad.key", text, 0644);
     EXPECT_FALSE(ReadCurveKeyFile(p, KeyFileKind::kPublic, &key, &error)) << text;
     EXPECT_NE(error.find(p), std::string::npos) << error;

@@ -62,7 +62,9 @@ def read_key_file(path, secret=False):
         raise KeyFileError("%s: %s" % (what, e.strerror))
     if len(data) > _MAX_KEY_FILE_BYTES:
         raise KeyFileError("%s: larger than %d bytes" % (what, _MAX_KEY_FILE_BYTES))
-    lines = [l.strip() for l in data.decode("ascii", "replace").split("\n")]
+    # Exactly the C++ reader's trim (proto/src/curve_keys.cc): str.strip()
+    # would also drop \v, \f and \x1c-\x1f, accepting files viwidd refuses.
+    lines = [l.strip(" \t\r") for l in data.decode("ascii", "replace").split("\n")]
     keys = [l for l in lines if l and not l.startswith("#")]
     if len(keys) != 1:
         raise KeyFileError(what + (" holds no key" if not keys else " holds more than one key line"))

@@ -123,6 +123,20 @@ class KeyFileTest(unittest.TestCase):
         finally:
             signal.alarm(0)
 
+    def test_only_what_the_cpp_reader_trims_is_trimmed(self):
+        key = "Yne@$w-vo<fVvi]a<NY6T1ed:M$fCG*[IaLV{hID"
+        path = os.path.join(self.dir, "a.key")
+        for text, ok in (("  %s \t\r\n" % key, True), ("%s\v\n" % key, False),
+                         ("\f%s\n" % key, False), ("%s\x1c\n" % key, False)):
+            with open(path, "w") as f:
+                f.write(text)
+            os.chmod(path, 0o644)
+            if ok:
+                self.assertEqual(viwid.read_key_file(path), key)
+            else:
+                with self.assertRaisesRegex(viwid.KeyFileError, "not a CurveZMQ key"):
+                    viwid.read_key_file(path)
+
 
 if __name__ == "__main__":
     VIWIDD, VIWID = sys.argv[1], sys.argv[2]
