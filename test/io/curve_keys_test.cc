@@ -115,7 +115,11 @@ TEST(CurveKeys, SecretFilesMustBePrivateAndPublicFilesNotWritableByOthers) {
 TEST(CurveKeys, WritesAKeyPairWithItsModesAndNeverOverwritesWithoutForce) {
   TempDir d;
   const std::string dir = d.path() + "/keys";
-  const mode_t old_umask = umask(0);  // the modes must not depend on the umask
+  // The modes must not depend on the umask: a strict one (077, which alone
+  // would leave the public key 0600) must not narrow it. (umask 0 would prove
+  // nothing: the files are created 0644 and 0600 and a umask only takes bits
+  // away.)
+  const mode_t old_umask = umask(077);
   std::vector<std::string> written;
   std::string error;
   ASSERT_TRUE(WriteCurveKeyPair(dir, "robot", kPublic, kSecret, false, &written, &error)) << error;
@@ -182,6 +186,30 @@ TEST(CurveKeys, AllowedClientsAreTheKeyFilesOfTheDirectory) {
   chmod(d.path().c_str(), 0755);
   EXPECT_FALSE(ReadAllowedClientKeys(d.path() + "/base.key", &keys, &error));
   EXPECT_FALSE(ReadAllowedClientKeys(d.path() + "/none", &keys, &error));
+}
+
+// The ZAP handler reads the directory at every connection attempt: an entry
+// that is not a regular file must be a counted problem, never a read that
+// waits (a FIFO opened without O_NONBLOCK blocks until a writer comes, and
+// with it every later authentication and the daemon's shutdown).
+TEST(CurveKeys, EntriesThatAreNotRegularFilesAreRefusedWithoutBlocking) {
+  TempDir d;
+  chmod(d.path().c_str(), 0755);
+  d.Write("base.key", std::string(kPublic) + "\n", 0644);
+  ASSERT_EQ(mkfifo((d.path() + "/pipe.key").c_str(), 0644), 0);
+  ASSERT_EQ(mkdir((d.path() + "/sub.key").c_str(), 0755), 0);
+  ASSERT_EQ(symlink("missing", (d.path() + "/dangling.key").c_str()), 0);
+  alarm(10);  // a blocked open fails the test (SIGALRM) instead of hanging it
+  AllowedClientKeys keys;
+  std::string error;
+  ASSERT_TRUE(ReadAllowedClientKeys(d.path(), &keys, &error)) << error;
+  std::string key;
+  EXPECT_FALSE(ReadCurveKeyFile(d.path() + "/pipe.key", KeyFileKind::kPublic, &key, &error));
+  alarm(0);
+  EXPECT_NE(error.find("not a regular file"), std::string::npos) << error;
+  EXPECT_EQ(keys.problems.size(), 3u);
+  ASSERT_EQ(keys.name_by_key.size(), 1u);
+  EXPECT_EQ(keys.name_by_key.at(kPublic), "base");
 }
 
 }  // namespace
