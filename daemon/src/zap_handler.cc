@@ -70,8 +70,15 @@ void ZapHandler::Run() {
   while (!stop_.load()) {
     try {
       zmq::poll(items.data(), items.size(), kPollTimeout);
-      for (int n = 0; n < kMaxRequestsPerWakeup && (items[0].revents & ZMQ_POLLIN) != 0; ++n) {
-        HandleRequest();
+      // One directory read serves every request queued at this wakeup: a
+      // read costs per file, and a flood of handshakes (or requests of
+      // clients long gone) must not turn into one read each, starving the
+      // allowed clients behind them and holding up Stop() for minutes.
+      std::optional<AllowedSnapshot> allowed;
+      for (int n = 0;
+           n < kMaxRequestsPerWakeup && !stop_.load() && (items[0].revents & ZMQ_POLLIN) != 0;
+           ++n) {
+        HandleRequest(&allowed);
         items[0].revents = zap_.get(zmq::sockopt::events) & ZMQ_POLLIN;
       }
       for (size_t i = 1; i < items.size(); ++i) {
@@ -83,20 +90,24 @@ void ZapHandler::Run() {
   }
 }
 
-void ZapHandler::HandleRequest() {
+void ZapHandler::HandleRequest(std::optional<AllowedSnapshot>* allowed) {
   std::vector<zmq::message_t> frames;
   if (!zmq::recv_multipart(zap_, std::back_inserter(frames), zmq::recv_flags::dontwait)) return;
   std::vector<std::string> request;
   request.reserve(frames.size());
   for (const auto& f : frames) request.push_back(f.to_string());
 
-  io::AllowedClientKeys keys;
-  std::string error;
-  const bool readable = io::ReadAllowedClientKeys(allowed_dir_, &keys, &error);
-  for (const std::string& problem : keys.problems) {
-    rt_->reject_log.Log("auth/key_file", problem + "; that file allows nobody");
+  if (!*allowed) {
+    AllowedSnapshot& a = allowed->emplace();
+    a.readable = io::ReadAllowedClientKeys(allowed_dir_, &a.keys, &a.error);
+    for (const std::string& problem : a.keys.problems) {
+      rt_->reject_log.Log("auth/key_file", problem + "; that file allows nobody");
+    }
+    if (!a.readable) a.keys = io::AllowedClientKeys();
   }
-  ZapDecision d = DecideZap(request, readable ? keys : io::AllowedClientKeys());
+  const bool readable = (*allowed)->readable;
+  const std::string& error = (*allowed)->error;
+  ZapDecision d = DecideZap(request, (*allowed)->keys);
   if (d.outcome == ZapDecision::Outcome::kAllowed) {
     rt_->counters.other.Add("auth/allowed");
     VLOG(1) << "CurveZMQ: allowed client '" << d.client_name << "' from " << d.address;

@@ -4,18 +4,21 @@
 // an authentication never waits on (or holds up) the data path.
 //
 // The allowed-clients directory is re-read for every ZAP request (every
-// connection attempt): adding a key file lets that client in at its next
-// attempt, removing one keeps its new connections out. Connections already
-// authenticated stay up until they close (restart viwidd to cut them).
+// connection attempt; requests queued together share one read): adding a key
+// file lets that client in at its next attempt, removing one keeps its new
+// connections out. Connections already authenticated stay up until they
+// close (restart viwidd to cut them).
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 #include <zmq.hpp>
 
 #include "runtime.h"
+#include "viwid/io/curve_keys.h"
 
 namespace viwid::daemon {
 
@@ -44,8 +47,14 @@ class ZapHandler {
     zmq::socket_t socket;
     std::string endpoint;  // the daemon endpoint it watches
   };
+  // The allowed clients as read at one wakeup (see Run()).
+  struct AllowedSnapshot {
+    bool readable = false;
+    io::AllowedClientKeys keys;
+    std::string error;
+  };
   void Run();
-  void HandleRequest();
+  void HandleRequest(std::optional<AllowedSnapshot>* allowed);
   void HandleMonitorEvent(Monitor* m);
 
   zmq::context_t& context_;

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <zmq.hpp>
 
 #include "daemon_harness.h"
 #include "tool_runner.h"
@@ -232,6 +233,45 @@ TEST_F(CurveDaemon, AllowedClientsAreReReadOnEveryConnection) {
   EXPECT_FALSE(Control(Intruder(), 300).Status().ok());
   // The allowed client is unaffected throughout.
   EXPECT_TRUE(Control(Allowed(), 2000).Status().ok());
+}
+
+// A flood of handshakes by clients that know the server key but are not
+// allowed, against a directory of many key files: the allowed client still
+// gets in, and the daemon still stops. (One directory read per ZAP request
+// queued behind the flood took seconds each here; control timed out and
+// SIGTERM waited on the ZAP thread for minutes.)
+TEST_F(CurveDaemon, AFloodOfUnknownKeysNeitherLocksOutAllowedClientsNorHoldsUpStop) {
+  const std::string many = KeyPair(d_.dir() + "/many", "many");
+  std::string key, error;
+  ASSERT_TRUE(io::ReadCurveKeyFile(many + ".key", io::KeyFileKind::kPublic, &key, &error));
+  for (int i = 0; i < 5000; ++i) {
+    const std::string p = clients_dir_ + "/many" + std::to_string(i) + ".key";
+    std::ofstream(p) << key << "\n";
+    ::chmod(p.c_str(), 0644);
+  }
+  const client::CurveClientKeys intruder = Intruder().curve.value();
+  zmq::context_t ctx;
+  std::vector<zmq::socket_t> flood;
+  for (int i = 0; i < 60; ++i) {
+    zmq::socket_t s(ctx, zmq::socket_type::push);
+    s.set(zmq::sockopt::linger, 0);
+    s.set(zmq::sockopt::reconnect_ivl, 10);  // retry at once after each denial
+    s.set(zmq::sockopt::curve_serverkey, intruder.server_public);
+    s.set(zmq::sockopt::curve_publickey, intruder.client_public);
+    s.set(zmq::sockopt::curve_secretkey, intruder.client_secret);
+    s.connect(i % 2 == 0 ? input_ : control_);
+    flood.push_back(std::move(s));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+
+  auto in = Control(Allowed(), 3000).Status();
+  EXPECT_TRUE(in.ok()) << in.error();
+  if (in.ok()) {
+    EXPECT_GE(Rejected(*in, "auth/unknown_key"), 60u);
+    EXPECT_EQ(MapValue(in->received(), "odometry"), 0u);
+  }
+  // SIGTERM while the flood goes on: a clean exit in the daemon's budget.
+  EXPECT_EQ(d_.Terminate(std::chrono::seconds(10)), 0) << d_.Log();
 }
 
 }  // namespace
