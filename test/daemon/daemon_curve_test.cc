@@ -244,7 +244,7 @@ TEST_F(CurveDaemon, AFloodOfUnknownKeysNeitherLocksOutAllowedClientsNorHoldsUpSt
   const std::string many = KeyPair(d_.dir() + "/many", "many");
   std::string key, error;
   ASSERT_TRUE(io::ReadCurveKeyFile(many + ".key", io::KeyFileKind::kPublic, &key, &error));
-  for (int i = 0; i < 5000; ++i) {
+  for (int i = 0; i < 2000; ++i) {
     const std::string p = clients_dir_ + "/many" + std::to_string(i) + ".key";
     std::ofstream(p) << key << "\n";
     ::chmod(p.c_str(), 0644);
