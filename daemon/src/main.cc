@@ -118,6 +118,9 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
+  // A file size limit (RLIMIT_FSIZE) must fail the checkpoint write with
+  // EFBIG, which the checkpointer reports and retries, not kill the daemon.
+  ::signal(SIGXFSZ, SIG_IGN);
 
   LOG(INFO) << "viwidd " << viwid::io::Version() << " starting"
             << (FLAGS_config.empty() ? " with the default configuration"

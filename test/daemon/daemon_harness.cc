@@ -1,7 +1,9 @@
 #include "daemon_harness.h"
 
 #include <fcntl.h>
+#include <grp.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,15 +30,23 @@ void RemoveTree(const std::string& path) {
   }
 }
 
+struct SpawnOptions {
+  std::vector<std::string> env;                   // "NAME=value" added
+  std::optional<std::pair<uid_t, gid_t>> run_as;  // drop to this user before exec
+  int output_fd = -1;                             // stdout/stderr here instead of the log file
+};
+
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path,
-            const std::vector<std::string>& env = {}) {
+            const SpawnOptions& options = {}) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(VIWIDD_PATH));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    const int fd = options.output_fd >= 0
+                       ? options.output_fd
+                       : open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     if (fd >= 0) {
       dup2(fd, 1);
       dup2(fd, 2);
@@ -46,7 +56,13 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path,
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
-    for (const auto& kv : env) putenv(const_cast<char*>(kv.c_str()));
+    for (const auto& kv : options.env) putenv(const_cast<char*>(kv.c_str()));
+    if (options.run_as) {
+      if (setgroups(0, nullptr) != 0 || setgid(options.run_as->second) != 0 ||
+          setuid(options.run_as->first) != 0) {
+        _exit(126);
+      }
+    }
     execv(VIWIDD_PATH, argv.data());
     _exit(127);
   }
@@ -81,16 +97,50 @@ bool DaemonProcess::Start(std::string* error, const std::vector<std::string>& ex
     args.push_back("--config=" + path);
   }
   args.insert(args.end(), extra_args.begin(), extra_args.end());
-  pid_ = Spawn(args, dir_ + "/viwidd.log", env);
+  SpawnOptions options;
+  options.env = env;
+  options.run_as = run_as_;
+  if (run_as_) {
+    const std::string cmd = "chown -R " + std::to_string(run_as_->first) + ":" +
+                            std::to_string(run_as_->second) + " '" + dir_ + "'";
+    if (std::system(cmd.c_str()) != 0) {
+      *error = "cannot hand " + dir_ + " to the daemon's user";
+      return false;
+    }
+  }
+  int pipe_fds[2] = {-1, -1};
+  if (log_through_pipe_) {
+    if (pipe2(pipe_fds, O_CLOEXEC) != 0) {
+      *error = "pipe failed";
+      return false;
+    }
+    options.output_fd = pipe_fds[1];
+  }
+  pid_ = Spawn(args, dir_ + "/viwidd.log", options);
+  if (pipe_fds[1] >= 0) {
+    close(pipe_fds[1]);
+    // Copies until the daemon (the only writer left) is gone.
+    log_copier_ = std::thread([read_fd = pipe_fds[0], path = dir_ + "/viwidd.log"] {
+      const int out = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+      char buf[4096];
+      ssize_t n;
+      while ((n = read(read_fd, buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR)) {
+        if (n > 0 && out >= 0 && write(out, buf, static_cast<size_t>(n)) != n) break;
+      }
+      if (out >= 0) close(out);
+      close(read_fd);
+    });
+  }
   if (pid_ <= 0) {
     *error = "fork failed";
+    Reaped();
     return false;
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
   while (std::chrono::steady_clock::now() < deadline) {
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
+      Reaped();
       *error = "viwidd exited during start (status " + std::to_string(status) + "):\n" + Log();
       return false;
     }
@@ -123,7 +173,7 @@ int DaemonProcess::Terminate(std::chrono::milliseconds timeout, double* seconds)
   while (std::chrono::steady_clock::now() - t0 < timeout) {
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
+      Reaped();
       if (seconds) {
         *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
@@ -140,10 +190,32 @@ void DaemonProcess::Kill9() {
   kill(pid_, SIGKILL);
   int status = 0;
   waitpid(pid_, &status, 0);
+  Reaped();
+}
+
+void DaemonProcess::Reaped() {
   pid_ = -1;
+  if (log_copier_.joinable()) log_copier_.join();
+}
+
+bool DaemonProcess::SetRunningFileSizeLimit(rlim_t bytes) {
+  if (pid_ <= 0) return false;
+  rlimit lim{};
+  if (prlimit(pid_, RLIMIT_FSIZE, nullptr, &lim) != 0) return false;
+  lim.rlim_cur = bytes;
+  return prlimit(pid_, RLIMIT_FSIZE, &lim, nullptr) == 0;
 }
 
 std::string DaemonProcess::Log() const { return ReadFile(dir_ + "/viwidd.log"); }
+
+bool DaemonProcess::WaitForLog(const std::string& needle, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  do {
+    if (Log().find(needle) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  } while (std::chrono::steady_clock::now() < deadline);
+  return false;
+}
 
 std::optional<v1::Reply> DaemonProcess::Request(const v1::Request& req,
                                                 std::chrono::milliseconds timeout) {
@@ -172,6 +244,14 @@ std::optional<v1::Status> DaemonProcess::Status() {
   auto reply = Request(req);
   if (!reply || !reply->ok() || !reply->has_status()) return std::nullopt;
   return reply->status();
+}
+
+std::optional<v1::ApMap> DaemonProcess::GetMap() {
+  v1::Request req;
+  req.mutable_get_map();
+  auto reply = Request(req);
+  if (!reply || !reply->ok() || !reply->has_map()) return std::nullopt;
+  return reply->map();
 }
 
 Producer::Producer(zmq::context_t& ctx, const std::string& endpoint, int sndhwm)

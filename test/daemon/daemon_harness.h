@@ -3,6 +3,7 @@
 // temporary directory, and talks to it over real ZeroMQ sockets.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <chrono>
@@ -36,6 +37,20 @@ class DaemonProcess {
   // Text-format DaemonConfig used by the next Start (--config).
   void SetConfig(const std::string& text) { config_text_ = text; }
 
+  // Fault injection, for the next Start:
+  // - RunAs: the daemon runs as this user and group (the directory is handed
+  //   to them), so that file permissions bind it even when the tests run as
+  //   root. Needs the privilege to change users.
+  void RunAs(uid_t uid, gid_t gid) { run_as_ = std::make_pair(uid, gid); }
+  // - LogThroughPipe: the daemon's stderr is a pipe (as to the journal) that
+  //   the harness copies to the log file, so a file size limit on the daemon
+  //   does not cut its log off.
+  void LogThroughPipe() { log_through_pipe_ = true; }
+  // Changes the running daemon's RLIMIT_FSIZE soft limit: writes beyond it
+  // fail with EFBIG (and raise SIGXFSZ); RLIM_INFINITY lifts it. False with
+  // errno when prlimit refuses.
+  bool SetRunningFileSizeLimit(rlim_t bytes);
+
   // Starts viwidd and waits until its control socket answers a status request.
   // False (with the log in *error) when it exits or does not answer in time.
   // `env` entries ("NAME=value") are added to the daemon's environment.
@@ -52,18 +67,26 @@ class DaemonProcess {
   bool running() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
   std::string Log() const;
+  // Polls the log until it contains `needle` or the timeout passes.
+  bool WaitForLog(const std::string& needle, std::chrono::milliseconds timeout) const;
 
   // Control requests (a fresh REQ socket each time, so a lost reply never
   // wedges the next request).
   std::optional<v1::Reply> Request(const v1::Request& req,
                                    std::chrono::milliseconds timeout = std::chrono::seconds(3));
   std::optional<v1::Status> Status();
+  std::optional<v1::ApMap> GetMap();
 
   zmq::context_t& context() { return context_; }
 
  private:
+  void Reaped();  // the process is gone: finish its log
+
   std::string dir_;
   std::string config_text_;
+  std::optional<std::pair<uid_t, gid_t>> run_as_;
+  bool log_through_pipe_ = false;
+  std::thread log_copier_;  // pipe -> log file, when the log goes through a pipe
   pid_t pid_ = -1;
   zmq::context_t context_;
 };
