@@ -1,6 +1,8 @@
 #include "viwid/daemon/checkpointer.h"
 
+#include <dirent.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -16,6 +18,25 @@ namespace viwid::daemon {
 Checkpointer::Checkpointer(std::string state_dir, size_t max_aps, Counters* counters)
     : state_dir_(std::move(state_dir)), max_aps_(max_aps), counters_(counters) {}
 
+namespace {
+
+// An AP still buffering has no position yet (the estimator reports it at the
+// origin with a placeholder covariance). Loaded, it would become a dormant AP
+// with a map prior at the origin, activated there by its next bearing without
+// ever being initialized: a badly placed AP after every restart that caught
+// one mid-buffering. So files hold, and loads take, positioned APs only
+// (active or dormant); a buffering AP starts over from its next bearings.
+v1::ApMap PositionedAps(const v1::ApMap& map) {
+  v1::ApMap out = map;
+  out.clear_aps();
+  for (const auto& ap : map.aps()) {
+    if (ap.state() != v1::AP_STATE_BUFFERING) *out.add_aps() = ap;
+  }
+  return out;
+}
+
+}  // namespace
+
 void Checkpointer::Count(const std::string& name, uint64_t n) {
   if (counters_ != nullptr) counters_->Add(name, n);
 }
@@ -23,7 +44,7 @@ void Checkpointer::Count(const std::string& name, uint64_t n) {
 bool Checkpointer::Save(const std::string& path, const v1::ApMap& map, std::string* error) {
   v1::MapFile file;
   file.set_daemon_version(io::Version());
-  *file.mutable_map() = map;
+  *file.mutable_map() = PositionedAps(map);
   return io::WriteMapFile(path, file, error);
 }
 
@@ -32,7 +53,7 @@ bool Checkpointer::Load(const std::string& path, size_t max_aps,
   v1::MapFile file;
   if (!io::ReadMapFile(path, &file, error)) return false;
   std::string why;
-  if (!FromProto(file.map(), max_aps, aps, &why)) {
+  if (!FromProto(PositionedAps(file.map()), max_aps, aps, &why)) {
     *error = path + ": " + why;
     return false;
   }
@@ -70,9 +91,30 @@ MapLoad Checkpointer::LoadAtStart(int64_t unix_now_s) {
   return result;
 }
 
+std::vector<std::string> Checkpointer::RemoveStaleTemporaries() {
+  std::vector<std::string> removed;
+  DIR* dir = ::opendir(state_dir_.c_str());
+  if (dir == nullptr) return removed;  // no state directory yet: nothing left over
+  const std::string prefix = io::MapFileTemporaryPrefix(kCheckpointFileName);
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0) {
+      stale.push_back(name);
+    }
+  }
+  ::closedir(dir);
+  for (const std::string& name : stale) {
+    if (::unlink((state_dir_ + "/" + name).c_str()) == 0) removed.push_back(name);
+  }
+  if (!removed.empty()) Count("persistence/stale_temporaries_removed", removed.size());
+  return removed;
+}
+
 bool Checkpointer::Checkpoint(const v1::ApMap& map, std::string* error) {
-  // The map's timestamp moves with every snapshot; compare the APs only.
-  v1::ApMap aps_only = map;
+  // The map's timestamp moves with every snapshot; compare the APs that are
+  // written only.
+  v1::ApMap aps_only = PositionedAps(map);
   aps_only.clear_timestamp_ns();
   std::string key;
   aps_only.SerializeToString(&key);

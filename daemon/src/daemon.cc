@@ -222,6 +222,11 @@ class Daemon::Impl {
   }
 
   void LoadCheckpoint() {
+    for (const std::string& name : checkpointer_.RemoveStaleTemporaries()) {
+      LOG(WARNING) << "removed " << checkpointer_.state_dir() << "/" << name
+                   << ": the temporary file of a checkpoint write that never finished (the "
+                   << "daemon was killed while writing); the last complete checkpoint is used";
+    }
     if (!rt_.config.persistence().load_on_start()) {
       LOG(INFO) << "persistence.load_on_start is false: not loading " << checkpointer_.path();
       return;

@@ -2,6 +2,8 @@
 
 #include <glog/logging.h>
 
+#include <algorithm>
+
 #include "viwid/io/validate.h"
 
 namespace viwid::daemon {
@@ -12,16 +14,77 @@ constexpr auto kPollTimeout = std::chrono::milliseconds(100);
 // Messages handled per poll wake-up before the stop flag is looked at again.
 constexpr int kBatch = 256;
 
+// Producer connections as libzmq sees them (a socket monitor on the PULL
+// socket). A producer that dies in the middle of a message shows up only
+// here: libzmq discards the incomplete message (it never reaches recv), and
+// the connection's end is counted. Counters "input/connections_accepted",
+// "input/disconnects", "input/handshake_failures" (garbage or a wrong
+// protocol instead of ZMTP; with CurveZMQ also refused keys) and the gauge
+// "input/producers_connected".
+class ConnectionMonitor : public zmq::monitor_t {
+ public:
+  ConnectionMonitor(Runtime* rt, zmq::socket_t& socket) : rt_(rt) {
+    try {
+      init(socket, "inproc://viwidd-input-monitor",
+           ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+               ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH);
+      active_ = true;
+    } catch (const zmq::error_t& e) {
+      LOG(WARNING) << "ingest: no connection monitor (" << e.what()
+                   << "); producer connections are not counted";
+    }
+  }
+  // Handles the events that are waiting, without blocking.
+  void Poll() {
+    while (active_ && check_event(0)) {
+    }
+  }
+
+ private:
+  void on_event_accepted(const zmq_event_t&, const char*) override {
+    rt_->counters.other.Add("input/connections_accepted");
+    Gauge(+1);
+  }
+  void on_event_disconnected(const zmq_event_t&, const char*) override {
+    rt_->counters.other.Add("input/disconnects");
+    Gauge(-1);
+  }
+  void on_event_handshake_failed_no_detail(const zmq_event_t&, const char* addr) override {
+    HandshakeFailed(addr);
+  }
+  void on_event_handshake_failed_protocol(const zmq_event_t&, const char* addr) override {
+    HandshakeFailed(addr);
+  }
+  void on_event_handshake_failed_auth(const zmq_event_t&, const char* addr) override {
+    HandshakeFailed(addr);
+  }
+  void HandshakeFailed(const char* addr) {
+    rt_->counters.other.Add("input/handshake_failures");
+    rt_->reject_log.Log("input/handshake_failure",
+                        std::string("a peer on ") + addr + " did not complete the ZMTP handshake");
+  }
+  void Gauge(int delta) {
+    connected_ = std::max<int64_t>(0, connected_ + delta);
+    rt_->counters.other.Set("input/producers_connected", static_cast<uint64_t>(connected_));
+  }
+
+  Runtime* rt_;
+  bool active_ = false;
+  int64_t connected_ = 0;
+};
+
 class Ingest {
  public:
   Ingest(Runtime* rt, zmq::socket_t socket)
       : rt_(rt),
         socket_(std::move(socket)),
+        monitor_(rt, socket_),
         max_bytes_(rt->config.limits().max_message_bytes()) {}
 
   void Run() {
     while (!rt_->stop_ingest.load()) {
       rt_->shared.Beat(Worker::kIngest);
+      monitor_.Poll();
       zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
       try {
         zmq::poll(&item, 1, kPollTimeout);
@@ -100,6 +163,7 @@ class Ingest {
 
   Runtime* rt_;
   zmq::socket_t socket_;
+  ConnectionMonitor monitor_;  // after socket_: stops monitoring before the socket closes
   const size_t max_bytes_;
 };
 

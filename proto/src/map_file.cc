@@ -149,6 +149,10 @@ bool DecodeMapFile(std::string_view bytes, v1::MapFile* out, std::string* error)
   return true;
 }
 
+std::string MapFileTemporaryPrefix(const std::string& base_name) {
+  return "." + base_name + ".tmp-";
+}
+
 bool WriteMapFile(const std::string& path, const v1::MapFile& map, std::string* error) {
   const std::string bytes = EncodeMapFile(map);
   std::string dir, base;
@@ -159,7 +163,7 @@ bool WriteMapFile(const std::string& path, const v1::MapFile& map, std::string* 
   }
   // The temporary file lives beside the target: rename() is atomic only
   // within one file system. The dot keeps it out of globs of *.map.
-  std::string tmp = dir + "/." + base + ".tmp-XXXXXX";
+  std::string tmp = dir + "/" + MapFileTemporaryPrefix(base) + "XXXXXX";
   std::vector<char> name(tmp.begin(), tmp.end());
   name.push_back('\0');
   const int fd = mkostemp(name.data(), O_CLOEXEC);

@@ -21,26 +21,25 @@
 namespace viwid::daemon::testing {
 namespace {
 
-constexpr char kFastCheckpoints[] = "persistence { checkpoint_interval_s: 0.2 }\n";
-
 uint64_t Counter(const v1::Status& s, const std::string& name) {
   return MapValue(s.counters(), name);
 }
 
-// Runs the shared scenario: map for the first 30% of the feed, break the
-// directory, feed 20% more (the map changes, so every checkpoint must write
-// and fails), heal it, feed 20% more. `expected_error` is part of the
+// Runs the shared scenario: map for the first 40% of the feed (its first AP
+// gets a position at ~35%), break the directory, feed 20% more (the AP's
+// estimate moves, so every checkpoint must write, and fails), heal it, feed
+// 20% more. `expected_error` is part of the
 // checkpoint_error while broken.
 void BreakAndHeal(DaemonProcess* d, const std::function<void()>& do_break,
                   const std::function<void()>& do_heal, const std::string& expected_error) {
   const Feed& feed = OfficeFeed();
-  d->SetConfig(MatchingConfigText(feed.run) + kFastCheckpoints);
+  d->SetConfig(FaultConfigText(feed));
   std::string error;
   ASSERT_TRUE(d->Start(&error)) << error;
   Session session(d);
   ASSERT_TRUE(session.live());
   const size_t n = feed.envelopes.size();
-  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, 0, n * 3 / 10)));
+  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, 0, n * 4 / 10)));
 
   // A good checkpoint with APs is on disk.
   std::optional<v1::MapFile> good;
@@ -48,16 +47,16 @@ void BreakAndHeal(DaemonProcess* d, const std::function<void()>& do_break,
       d,
       [&](const v1::Status& st) {
         good = ReadCheckpoint(*d, &error);
-        return good && good->map().aps_size() >= 2 && st.checkpoint_error().empty();
+        return good && good->map().aps_size() >= 1 && st.checkpoint_error().empty();
       },
       std::chrono::seconds(5));
   ASSERT_TRUE(good.has_value()) << error;
-  ASSERT_GE(good->map().aps_size(), 2);
+  ASSERT_GE(good->map().aps_size(), 1);
   const int64_t good_checkpoint_ns = s->last_checkpoint_unix_ns();
   const uint64_t written_before = Counter(*s, "persistence/checkpoints_written");
 
   do_break();
-  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, n * 3 / 10, n * 5 / 10)))
+  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, n * 4 / 10, n * 6 / 10)))
       << "poses stopped while the state directory was broken:\n"
       << d->Log();
   s = WaitForStatus(
@@ -89,11 +88,14 @@ void BreakAndHeal(DaemonProcess* d, const std::function<void()>& do_break,
   EXPECT_EQ(still->SerializeAsString(), good->SerializeAsString());
   EXPECT_EQ(FilesIn(d->state_dir()), std::vector<std::string>{"ap_map.bin"});
   // The estimator kept working: its map moved on from the checkpoint's.
-  const uint32_t aps_while_broken = s->num_aps();
-  EXPECT_GE(aps_while_broken, static_cast<uint32_t>(good->map().aps_size()));
+  const std::optional<v1::ApMap> while_broken = d->GetMap();
+  ASSERT_TRUE(while_broken.has_value());
+  int common = 0;
+  EXPECT_GT(MaxXyDifference(good->map(), *while_broken, &common), 0.0);
+  EXPECT_EQ(common, good->map().aps_size());
 
   do_heal();
-  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, n * 5 / 10, n * 7 / 10)));
+  ASSERT_TRUE(session.Replay(Slice(feed.envelopes, n * 6 / 10, n * 8 / 10)));
   s = WaitForStatus(
       d,
       [&](const v1::Status& st) {
@@ -108,9 +110,9 @@ void BreakAndHeal(DaemonProcess* d, const std::function<void()>& do_break,
   auto fresh = ReadCheckpoint(*d, &error);
   ASSERT_TRUE(fresh.has_value()) << error;
   EXPECT_GT(fresh->saved_unix_ns(), good->saved_unix_ns());
-  EXPECT_GE(fresh->map().aps_size(), static_cast<int>(aps_while_broken));
+  EXPECT_GE(fresh->map().aps_size(), good->map().aps_size());
   size_t odometry = 0;
-  for (size_t i = 0; i < n * 7 / 10; ++i) odometry += feed.envelopes[i].has_odometry() ? 1 : 0;
+  for (size_t i = 0; i < n * 8 / 10; ++i) odometry += feed.envelopes[i].has_odometry() ? 1 : 0;
   EXPECT_EQ(session.poses().size(), odometry);
   EXPECT_EQ(d->Terminate(std::chrono::seconds(2)), 0) << d->Log();
 }

@@ -361,6 +361,12 @@ v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,
   return e;
 }
 
+int CountPositioned(const v1::ApMap& map) {
+  int n = 0;
+  for (const auto& ap : map.aps()) n += ap.state() != v1::AP_STATE_BUFFERING ? 1 : 0;
+  return n;
+}
+
 uint64_t MapValue(const google::protobuf::Map<std::string, uint64_t>& m, const std::string& k) {
   auto it = m.find(k);
   return it == m.end() ? 0 : it->second;

@@ -148,6 +148,9 @@ std::optional<v1::Status> WaitForStatus(DaemonProcess* d, Pred pred,
   return last;
 }
 
+// APs with a position (not AP_STATE_BUFFERING): what checkpoints hold.
+int CountPositioned(const v1::ApMap& map);
+
 uint64_t MapValue(const google::protobuf::Map<std::string, uint64_t>& m, const std::string& k);
 
 }  // namespace viwid::daemon::testing

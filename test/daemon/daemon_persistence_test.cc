@@ -53,6 +53,19 @@ v1::ApMap GetMap(DaemonProcess* d) {
   return reply ? reply->map() : v1::ApMap();
 }
 
+// APs with a position in get_map, once its snapshot (refreshed every
+// map_interval_s) shows any.
+int WaitForPositionedAps(DaemonProcess* d) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  int n = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (auto map = d->GetMap()) n = CountPositioned(*map);
+    if (n > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return n;
+}
+
 std::vector<std::string> FilesIn(const std::string& dir) {
   std::vector<std::string> out;
   if (DIR* d = opendir(dir.c_str())) {
@@ -67,19 +80,23 @@ std::vector<std::string> FilesIn(const std::string& dir) {
 TEST(DaemonPersistence, KillNineThenRestartRestoresTheMapFromTheCheckpoint) {
   DaemonProcess d;
   v1::Status s;
-  StartAndMap(&d, "persistence { checkpoint_interval_s: 0.2 }\n", &s);
-  // Wait for a checkpoint that holds the APs.
+  StartAndMap(
+      &d, "persistence { checkpoint_interval_s: 0.2 }\nestimator { max_solve_time_s: 10 }\n", &s);
+  // Wait for a checkpoint that holds the APs with a position (checkpoints
+  // leave out APs still buffering).
+  const int positioned = WaitForPositionedAps(&d);
+  ASSERT_GE(positioned, 1);
   v1::MapFile file;
   std::string error;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (std::chrono::steady_clock::now() < deadline) {
     if (io::ReadMapFile(d.checkpoint_path(), &file, &error) &&
-        file.map().aps_size() >= static_cast<int>(s.num_aps())) {
+        file.map().aps_size() >= positioned) {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  ASSERT_GE(file.map().aps_size(), 2) << error;
+  ASSERT_GE(file.map().aps_size(), positioned) << error;
 
   d.Kill9();
   std::string start_error;
@@ -152,14 +169,17 @@ TEST(DaemonPersistence, SigtermSavesTheMapWithinTwoSeconds) {
   DaemonProcess d;
   v1::Status s;
   // No periodic checkpoint during the test: only the final one can write it.
-  StartAndMap(&d, "persistence { checkpoint_interval_s: 3600 }\n", &s);
+  StartAndMap(
+      &d, "persistence { checkpoint_interval_s: 3600 }\nestimator { max_solve_time_s: 10 }\n", &s);
+  const int positioned = WaitForPositionedAps(&d);
+  ASSERT_GE(positioned, 1);
   double seconds = 0;
   EXPECT_EQ(d.Terminate(std::chrono::seconds(2), &seconds), 0) << d.Log();
   std::cout << "stopped in " << seconds << " s" << std::endl;
   v1::MapFile file;
   std::string error;
   ASSERT_TRUE(io::ReadMapFile(d.checkpoint_path(), &file, &error)) << error;
-  EXPECT_GE(file.map().aps_size(), static_cast<int>(s.num_aps()));
+  EXPECT_GE(file.map().aps_size(), positioned);
 }
 
 TEST(DaemonPersistence, FailingStateDirIsReportedAndEstimationGoesOn) {

@@ -13,10 +13,18 @@ const Feed& OfficeFeed() {
   static const Feed feed = [] {
     FeedOptions fo;
     fo.duration_s = 60;
+    fo.seed = 5;
     fo.bearing_error_scale = 0.3;
     return MakeFeed(fo);
   }();
   return feed;
+}
+
+std::string FaultConfigText(const Feed& feed) {
+  return MatchingConfigText(feed.run) +
+         "persistence { checkpoint_interval_s: 0.2 }\n"
+         "publish { map_interval_s: 0.2 status_interval_s: 0.2 }\n"
+         "estimator { max_solve_time_s: 10 }\n";
 }
 
 std::vector<v1::Envelope> Slice(const std::vector<v1::Envelope>& envelopes, size_t begin,

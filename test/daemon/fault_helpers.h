@@ -15,9 +15,19 @@
 
 namespace viwid::daemon::testing {
 
-// A 60 s office run (seed 1) with bearing errors at 0.3 of the realistic
-// model: fast replay maps its APs within the first 20 s of data.
+// A 60 s office run (seed 5) with bearing errors at 0.3 of the realistic
+// model. Its four APs are seen (buffering) from the first seconds; the first
+// one gets a position (is triangulated) after 21 s of data, and stays the
+// only positioned one in the 60 s.
 const Feed& OfficeFeed();
+
+// The daemon configuration of the fault tests for `feed`: the matching array,
+// checkpoints, map snapshots and status every 0.2 s (a Session is live
+// sooner, the checkpoint is at most ~0.4 s behind the estimator), and solves
+// that end by their iteration bound rather than the wall-clock budget, so
+// what the estimator knows at each point of the data does not depend on the
+// machine's load.
+std::string FaultConfigText(const Feed& feed);
 
 // envelopes[begin, end)
 std::vector<v1::Envelope> Slice(const std::vector<v1::Envelope>& envelopes, size_t begin,

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "viwid/daemon/checkpointer.h"
 #include "viwid/daemon/counters.h"
 #include "viwid/daemon/pipeline.h"
 #include "viwid/daemon/pipeline_options.h"
@@ -36,11 +37,11 @@ OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig
   std::unique_ptr<daemon::Pipeline> pipeline = daemon::Pipeline::Create(options, &counters, &error);
   if (!pipeline) throw std::runtime_error(error);
   if (!map_file.empty()) {
-    v1::MapFile mf;
-    if (!io::ReadMapFile(map_file, &mf, &error)) throw std::runtime_error(error);
+    // The daemon's loader: the same checks, and APs without a position
+    // (still buffering when the file was saved) are left out.
     std::vector<est::ApEstimate> aps;
-    if (!daemon::FromProto(mf.map(), config.estimator().max_aps(), &aps, &error)) {
-      throw std::runtime_error(map_file + ": " + error);
+    if (!daemon::Checkpointer::Load(map_file, config.estimator().max_aps(), &aps, &error)) {
+      throw std::runtime_error(error);
     }
     pipeline->LoadApMap(aps);
   }

@@ -38,12 +38,20 @@ class Checkpointer {
   // and kSetAside; the caller starts fresh.
   MapLoad LoadAtStart(int64_t unix_now_s);
 
+  // Deletes the temporary files a checkpoint write killed before its rename
+  // left in the state directory (only names with io::MapFileTemporaryPrefix
+  // of the checkpoint; they are never read: the rename is what commits a
+  // checkpoint). Counted "persistence/stale_temporaries_removed"; returns the
+  // names removed. Call before the daemon's threads start.
+  std::vector<std::string> RemoveStaleTemporaries();
+
   // Writes the checkpoint unless the map is byte-identical to the last one
   // written. Creates the state directory (0700) if needed. False + *error on
   // failure (the caller retries at the next interval).
   bool Checkpoint(const v1::ApMap& map, std::string* error);
 
-  // save_map / load_map with an explicit file.
+  // save_map / load_map with an explicit file. Both keep only APs with a
+  // position (not AP_STATE_BUFFERING; see checkpointer.cc).
   static bool Save(const std::string& path, const v1::ApMap& map, std::string* error);
   static bool Load(const std::string& path, size_t max_aps, std::vector<est::ApEstimate>* aps,
                    std::string* error);

@@ -36,6 +36,12 @@ bool DecodeMapFile(std::string_view bytes, v1::MapFile* out, std::string* error)
 // new one is there afterwards, never a mix; no temporary file is left behind.
 bool WriteMapFile(const std::string& path, const v1::MapFile& map, std::string* error);
 
+// WriteMapFile's temporary files for `path` are named
+// "<dir>/" + MapFileTemporaryPrefix(<base name of path>) + 6 random characters.
+// A process killed between creating and renaming one leaves it behind; the
+// daemon removes such leftovers at start (never reads them).
+std::string MapFileTemporaryPrefix(const std::string& base_name);
+
 // Reads and decodes `path`. Errors start with the path.
 bool ReadMapFile(const std::string& path, v1::MapFile* out, std::string* error);
 
