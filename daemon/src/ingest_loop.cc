@@ -1,8 +1,8 @@
 #include "ingest_loop.h"
 
-#include <glog/logging.h>
-
 #include <algorithm>
+
+#include <glog/logging.h>
 
 #include "viwid/io/validate.h"
 
