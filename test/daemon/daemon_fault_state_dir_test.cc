@@ -31,11 +31,20 @@ uint64_t Counter(const v1::Status& s, const std::string& name) {
 // 20% more. `expected_error` is part of the
 // checkpoint_error while broken.
 void BreakAndHeal(DaemonProcess* d, const std::function<void()>& do_break,
-                  const std::function<void()>& do_heal, const std::string& expected_error) {
+                  const std::function<void()>& do_heal, const std::string& expected_error,
+                  bool run_as_other_user = false) {
   const Feed& feed = OfficeFeed();
   d->SetConfig(FaultConfigText(feed));
   std::string error;
-  ASSERT_TRUE(d->Start(&error)) << error;
+  if (!d->Start(&error)) {
+    // Exit 127: exec failed. As "nobody", the build directory may not be
+    // readable (e.g. a checkout under /root); that is the test's setup, not
+    // the daemon's fault.
+    if (run_as_other_user && error.find("(status 32512)") != std::string::npos) {
+      GTEST_SKIP() << "viwidd cannot be executed as user nobody here: " << error;
+    }
+    FAIL() << error;
+  }
   Session session(d);
   ASSERT_TRUE(session.live());
   const size_t n = feed.envelopes.size();
@@ -127,7 +136,7 @@ TEST(DaemonFaultStateDir, ReadOnlyIsReportedEstimationGoesOnAndCheckpointingResu
   const std::string state = d.state_dir();
   BreakAndHeal(
       &d, [&] { ASSERT_EQ(chmod(state.c_str(), 0500), 0); },
-      [&] { ASSERT_EQ(chmod(state.c_str(), 0700), 0); }, "Permission denied");
+      [&] { ASSERT_EQ(chmod(state.c_str(), 0700), 0); }, "Permission denied", geteuid() == 0);
 }
 
 TEST(DaemonFaultStateDir, FullIsReportedEstimationGoesOnAndCheckpointingResumes) {
