@@ -87,6 +87,11 @@ class Daemon::Impl {
       return false;
     }
     LoadCheckpoint();
+    // Status must show the loaded map from the first request on, not only
+    // after the estimator thread's first snapshot.
+    EstimatorSnapshot first;
+    first.stats = pipeline_->Stats();
+    rt_.shared.SetEstimator(first);
 
     for (int w = 0; w < static_cast<int>(Worker::kCount); ++w) {
       rt_.shared.Beat(static_cast<Worker>(w));

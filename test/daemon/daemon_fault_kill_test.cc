@@ -125,6 +125,9 @@ TEST(DaemonFaultKill, KillNineAtSeededPointsRestoresTheLastCheckpoint) {
     EXPECT_EQ(MaxXyDifference(file->map(), *restored, &common), 0.0);
     EXPECT_EQ(common, file->map().aps_size());
     EXPECT_EQ(restored->aps_size(), file->map().aps_size());
+    // Status says so from the first request on (it said 0 until the
+    // estimator thread's first snapshot).
+    EXPECT_EQ(after->num_aps(), static_cast<uint32_t>(file->map().aps_size()));
     EXPECT_EQ(MapValue(after->counters(), "persistence/loaded_aps"),
               static_cast<uint64_t>(file->map().aps_size()));
     restored_aps += restored->aps_size();
