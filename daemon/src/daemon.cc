@@ -95,6 +95,11 @@ class Daemon::Impl {
     std::fill(server_secret_.begin(), server_secret_.end(), '\0');  // libzmq has its copy
     if (zap_) zap_->Start();
     LoadCheckpoint();
+    // Status must show the loaded map from the first request on, not only
+    // after the estimator thread's first snapshot.
+    EstimatorSnapshot first;
+    first.stats = pipeline_->Stats();
+    rt_.shared.SetEstimator(first);
 
     for (int w = 0; w < static_cast<int>(Worker::kCount); ++w) {
       rt_.shared.Beat(static_cast<Worker>(w));
@@ -303,6 +308,11 @@ class Daemon::Impl {
   }
 
   void LoadCheckpoint() {
+    for (const std::string& name : checkpointer_.RemoveStaleTemporaries()) {
+      LOG(WARNING) << "removed " << checkpointer_.state_dir() << "/" << name
+                   << ": the temporary file of a checkpoint write that never finished (the "
+                   << "daemon was killed while writing); the last complete checkpoint is used";
+    }
     if (!rt_.config.persistence().load_on_start()) {
       LOG(INFO) << "persistence.load_on_start is false: not loading " << checkpointer_.path();
       return;
