@@ -393,6 +393,8 @@ int FreePort() {
   }
   ::close(fd);
   return port;
+}
+
 int CountPositioned(const v1::ApMap& map) {
   int n = 0;
   for (const auto& ap : map.aps()) n += ap.state() != v1::AP_STATE_BUFFERING ? 1 : 0;
