@@ -31,6 +31,8 @@ COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER
 export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
 export UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS="suppressions=$PWD/test/sanitizers/tsan.supp:second_deadlock_stack=1"
+# The daemon tests' shutdown budgets (a few seconds) are for the normal build;
+# under TSan everything runs several times slower.
 
 SUMMARY=()
 FAILED=0
@@ -71,7 +73,7 @@ if [[ -z "$ONLY" || "$ONLY" == tsan ]]; then
   step "tsan configure" cmake --fresh -S . -B build-tsan "${COMMON[@]}" \
     -DVIWID_SANITIZE=thread >/dev/null &&
     step "tsan build (daemon)" cmake --build build-tsan -j"$JOBS" --target viwid_daemon_tests &&
-    step "tsan daemon tests" ctest --test-dir build-tsan --output-on-failure -j2 \
+    VIWID_TEST_TIMEOUT_SCALE=4 step "tsan daemon tests" ctest --test-dir build-tsan --output-on-failure -j2 \
       --timeout 900 -L daemon
 fi
 

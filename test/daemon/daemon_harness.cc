@@ -116,8 +116,17 @@ int DaemonProcess::RunToCompletion(const std::vector<std::string>& args, std::st
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Sanitizer builds run several times slower (deploy/test-reliability.sh sets
+// VIWID_TEST_TIMEOUT_SCALE); the normal suite keeps the exact budgets.
+static int TimeoutScale() {
+  const char* s = std::getenv("VIWID_TEST_TIMEOUT_SCALE");
+  const int scale = s ? std::atoi(s) : 1;
+  return scale >= 1 ? scale : 1;
+}
+
 int DaemonProcess::Terminate(std::chrono::milliseconds timeout, double* seconds) {
   if (pid_ <= 0) return -1;
+  timeout *= TimeoutScale();
   const auto t0 = std::chrono::steady_clock::now();
   kill(pid_, SIGTERM);
   while (std::chrono::steady_clock::now() - t0 < timeout) {
@@ -270,8 +279,7 @@ v1::Envelope OdometryAt(int64_t t_ns, double x, double y, double yaw) {
   return e;
 }
 
-v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad,
-                       double rssi_dbm) {
+v1::Envelope BearingAt(int64_t t_ns, const std::string& ap, double azimuth_rad, double rssi_dbm) {
   v1::Envelope e;
   auto* b = e.mutable_bearing();
   b->set_timestamp_ns(t_ns);

@@ -11,7 +11,6 @@
 #include <thread>
 #include <utility>
 #include <vector>
-
 #include <zmq.hpp>
 
 #include "viwid/v1/control.pb.h"
@@ -45,8 +44,8 @@ class DaemonProcess {
   // and its combined output.
   static int RunToCompletion(const std::vector<std::string>& args, std::string* output);
 
-  // SIGTERM, then waits up to `timeout`. Returns the exit status (or -1 if it
-  // did not exit in time; it is then SIGKILLed) and the time it took.
+  // SIGTERM, then waits up to `timeout` (times $VIWID_TEST_TIMEOUT_SCALE). Returns the exit status
+  // (or -1 if it did not exit in time; it is then SIGKILLed) and the time it took.
   int Terminate(std::chrono::milliseconds timeout, double* seconds = nullptr);
   void Kill9();
   bool running() const { return pid_ > 0; }
