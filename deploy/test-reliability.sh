@@ -31,8 +31,6 @@ COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER
 export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
 export UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS="suppressions=$PWD/test/sanitizers/tsan.supp:second_deadlock_stack=1"
-# The daemon tests' shutdown budgets (a few seconds) are for the normal build;
-# under TSan everything runs several times slower.
 
 SUMMARY=()
 FAILED=0
@@ -60,7 +58,7 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
        -DVIWID_FUZZ_SECONDS="$FUZZ_SECONDS" >/dev/null &&
      step "asan+ubsan build" cmake --build build-asan -j"$JOBS"; then
     if [[ "$ONLY" != fuzz ]]; then
-      step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
+      VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
         --timeout 900 -LE fuzz
     fi
     # Two at a time: each fuzzer is one process on one core.
@@ -73,6 +71,8 @@ if [[ -z "$ONLY" || "$ONLY" == tsan ]]; then
   step "tsan configure" cmake --fresh -S . -B build-tsan "${COMMON[@]}" \
     -DVIWID_SANITIZE=thread >/dev/null &&
     step "tsan build (daemon)" cmake --build build-tsan -j"$JOBS" --target viwid_daemon_tests &&
+    # The daemon tests' shutdown budgets (2 s) are for the normal build; TSan
+    # runs the daemon several times slower.
     VIWID_TEST_TIMEOUT_SCALE=4 step "tsan daemon tests" ctest --test-dir build-tsan --output-on-failure -j2 \
       --timeout 900 -L daemon
 fi

@@ -130,7 +130,9 @@ void Files(const dt::Feed& feed, SeedWriter* w) {
   viwid::v1::MapFile file;
   *file.mutable_map() = map;
   w->Write("map_file", viwid::io::EncodeMapFile(file));
+  w->Write("map_file", file.SerializeAsString());  // payload only: fuzz_map_file adds the header
   w->Write("ap_csv", viwid::tool::FormatApCsv(viwid::tool::ApPositions(map)));
+  w->Write("ap_csv", "ap_id,x,y,z,comment\n# truth\naa:bb:cc:dd:ee:01,1.5,-2.25,2.5,x\nap2,0,0,0\n");
 
   viwid::tool::Trajectory odometry;
   for (const auto& [t_ns, pose] : feed.odometry) {
