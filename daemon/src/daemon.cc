@@ -247,6 +247,12 @@ class Daemon::Impl {
     auto map = std::make_shared<v1::ApMap>();
     ToProto(load.aps, 0, map.get());
     rt_.shared.SetMap(map);
+    // And the matching estimator figures: status must agree with get_map
+    // from the first request on, not only after the estimator thread's first
+    // snapshot (found under TSan, where that thread starts late).
+    EstimatorSnapshot snapshot;
+    snapshot.stats = pipeline_->Stats();
+    rt_.shared.SetEstimator(snapshot);
   }
 
   void WriteCheckpoint() {
