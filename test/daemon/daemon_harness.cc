@@ -173,8 +173,17 @@ int DaemonProcess::RunToCompletion(const std::vector<std::string>& args, std::st
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Sanitizer builds run several times slower (deploy/test-reliability.sh sets
+// VIWID_TEST_TIMEOUT_SCALE); the normal suite keeps the exact budgets.
+static int TimeoutScale() {
+  const char* s = std::getenv("VIWID_TEST_TIMEOUT_SCALE");
+  const int scale = s ? std::atoi(s) : 1;
+  return scale >= 1 ? scale : 1;
+}
+
 int DaemonProcess::Terminate(std::chrono::milliseconds timeout, double* seconds) {
   if (pid_ <= 0) return -1;
+  timeout *= TimeoutScale();
   const auto t0 = std::chrono::steady_clock::now();
   kill(pid_, SIGTERM);
   while (std::chrono::steady_clock::now() - t0 < timeout) {
