@@ -94,12 +94,7 @@ class Daemon::Impl {
     }
     std::fill(server_secret_.begin(), server_secret_.end(), '\0');  // libzmq has its copy
     if (zap_) zap_->Start();
-    LoadCheckpoint();
-    // Status must show the loaded map from the first request on, not only
-    // after the estimator thread's first snapshot.
-    EstimatorSnapshot first;
-    first.stats = pipeline_->Stats();
-    rt_.shared.SetEstimator(first);
+    LoadCheckpoint();  // also seeds the map and estimator snapshots status reports
 
     for (int w = 0; w < static_cast<int>(Worker::kCount); ++w) {
       rt_.shared.Beat(static_cast<Worker>(w));
@@ -255,7 +250,7 @@ class Daemon::Impl {
     return true;
   }
 
-  void MakeCurveServer(zmq::socket_t& s, const std::string& endpoint) {
+  void MakeCurveServer(zmq::socket_t& s, int type, const std::string& endpoint) {
     s.set(zmq::sockopt::curve_server, 1);
     s.set(zmq::sockopt::curve_secretkey, server_secret_);
     s.set(zmq::sockopt::zap_domain, kZapDomain);
@@ -266,7 +261,13 @@ class Daemon::Impl {
       LOG(INFO) << "this libzmq lacks ZMQ_ZAP_ENFORCE_DOMAIN; the ZAP handler outlives every "
                    "CURVE socket instead";
     }
-    zap_->Watch(s, endpoint);
+    // libzmq allows one monitor per socket; the input socket's is the ingest
+    // thread's connection monitor, which counts these failures too.
+    if (type == ZMQ_PULL) {
+      rt_.curve_input_endpoint = endpoint;
+    } else {
+      zap_->Watch(s, endpoint);
+    }
   }
 
   bool Bind(zmq::socket_t* socket, int type, const std::string& endpoint, const char* role,
@@ -283,7 +284,7 @@ class Daemon::Impl {
       return false;
     }
     zmq::socket_t s(context_, type);
-    if (plan.curve_server) MakeCurveServer(s, endpoint);
+    if (plan.curve_server) MakeCurveServer(s, type, endpoint);
     // Never wait on close: undelivered output is worthless after shutdown.
     s.set(zmq::sockopt::linger, 0);
     s.set(zmq::sockopt::ipv6, 1);

@@ -1,10 +1,11 @@
 #include "ingest_loop.h"
 
-#include <algorithm>
-
 #include <glog/logging.h>
 
+#include <algorithm>
+
 #include "viwid/io/validate.h"
+#include "zap_handler.h"
 
 namespace viwid::daemon {
 
@@ -49,16 +50,20 @@ class ConnectionMonitor : public zmq::monitor_t {
     rt_->counters.other.Add("input/disconnects");
     Gauge(-1);
   }
-  void on_event_handshake_failed_no_detail(const zmq_event_t&, const char* addr) override {
-    HandshakeFailed(addr);
+  void on_event_handshake_failed_no_detail(const zmq_event_t& e, const char* addr) override {
+    HandshakeFailed(e, addr);
   }
-  void on_event_handshake_failed_protocol(const zmq_event_t&, const char* addr) override {
-    HandshakeFailed(addr);
+  void on_event_handshake_failed_protocol(const zmq_event_t& e, const char* addr) override {
+    HandshakeFailed(e, addr);
   }
-  void on_event_handshake_failed_auth(const zmq_event_t&, const char* addr) override {
-    HandshakeFailed(addr);
+  void on_event_handshake_failed_auth(const zmq_event_t& e, const char* addr) override {
+    HandshakeFailed(e, addr);
   }
-  void HandshakeFailed(const char* addr) {
+  void HandshakeFailed(const zmq_event_t& e, const char* addr) {
+    if (!rt_->curve_input_endpoint.empty()) {
+      CountCurveHandshakeFailure(rt_, rt_->curve_input_endpoint, e.event,
+                                 static_cast<uint32_t>(e.value));
+    }
     rt_->counters.other.Add("input/handshake_failures");
     rt_->reject_log.Log("input/handshake_failure",
                         std::string("a peer on ") + addr + " did not complete the ZMTP handshake");
@@ -121,8 +126,7 @@ class Ingest {
     }
     IngestItem it;
     it.received_steady_ns = now;
-    const io::Reason parsed =
-        io::ParseEnvelope(msg.data(), msg.size(), max_bytes_, &it.envelope);
+    const io::Reason parsed = io::ParseEnvelope(msg.data(), msg.size(), max_bytes_, &it.envelope);
     if (parsed != io::Reason::kOk) {
       Reject("envelope", io::ToString(parsed),
              std::to_string(msg.size()) + " bytes (limit " + std::to_string(max_bytes_) + ")");

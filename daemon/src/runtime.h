@@ -101,6 +101,11 @@ struct Runtime {
   std::atomic<bool> stop_publisher{false};
   std::atomic<bool> stop_control{false};
   std::atomic<bool> estimator_done{false};  // final map snapshot taken
+
+  // Set before the threads start when the input socket is a CURVE server:
+  // its one socket monitor (libzmq allows one per socket) is the ingest
+  // thread's, which then also counts the auth/* handshake failures.
+  std::string curve_input_endpoint;
 };
 
 }  // namespace viwid::daemon

@@ -140,21 +140,26 @@ void ZapHandler::HandleMonitorEvent(Monitor* m) {
   uint32_t value = 0;
   std::memcpy(&event, frames[0].data(), sizeof(event));
   std::memcpy(&value, static_cast<const char*>(frames[0].data()) + 2, sizeof(value));
+  CountCurveHandshakeFailure(rt_, m->endpoint, event, value);
+}
+
+void CountCurveHandshakeFailure(Runtime* rt, const std::string& endpoint, uint16_t event,
+                                uint32_t value) {
   if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
-    rt_->counters.rejected.Add("auth/handshake_failed");
-    rt_->reject_log.Log("auth/handshake_failed",
-                        "a client's CurveZMQ handshake on " + m->endpoint +
-                            " failed (no client keys, the wrong server key, or not CURVE; "
-                            "libzmq protocol error " +
-                            Hex(value) + ")");
+    rt->counters.rejected.Add("auth/handshake_failed");
+    rt->reject_log.Log("auth/handshake_failed",
+                       "a client's CurveZMQ handshake on " + endpoint +
+                           " failed (no client keys, the wrong server key, or not CURVE; "
+                           "libzmq protocol error " +
+                           Hex(value) + ")");
   } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) {
     // The peer went away (or timed out) before finishing the handshake: a
     // client giving up, a port scan. Unauthenticated all the same.
-    rt_->counters.rejected.Add("auth/handshake_incomplete");
-    rt_->reject_log.Log("auth/handshake_incomplete",
-                        "a connection to " + m->endpoint +
-                            " closed before its CurveZMQ handshake completed (errno " +
-                            std::to_string(value) + ")");
+    rt->counters.rejected.Add("auth/handshake_incomplete");
+    rt->reject_log.Log("auth/handshake_incomplete",
+                       "a connection to " + endpoint +
+                           " closed before its CurveZMQ handshake completed (errno " +
+                           std::to_string(value) + ")");
   }
 }
 

@@ -22,6 +22,12 @@
 
 namespace viwid::daemon {
 
+// Counts (in rejected: auth/handshake_failed, auth/handshake_incomplete) and
+// logs at a limited rate one failed CurveZMQ handshake that a socket monitor
+// reported on `endpoint`; other events are ignored.
+void CountCurveHandshakeFailure(Runtime* rt, const std::string& endpoint, uint16_t event,
+                                uint32_t value);
+
 class ZapHandler {
  public:
   // Binds the ZAP endpoint in `context`; this must happen before any CURVE
