@@ -11,12 +11,12 @@
 // the correlation between the AP and the poses at the time it left (the
 // window prior keeps what the AP told those poses); the re-entering prior is
 // the AP's exact marginal, not a second copy of the same bearings.
-#include <algorithm>
-#include <cmath>
-
-#include <Eigen/Eigenvalues>
 #include <ceres/covariance.h>
 #include <glog/logging.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
@@ -35,7 +35,8 @@ void Smoother::InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior
   ap->init_prior_sigma_m = tuning_.ap_xy_prior_sigma_m > 0.0 ? tuning_.ap_xy_prior_sigma_m
                                                              : std::max(prior_sigma_m, 0.0);
   const double s = ap->init_prior_sigma_m > 0.0 ? ap->init_prior_sigma_m : 5.0;
-  ap->covariance = Eigen::Vector3d(s * s, s * s, std::pow(options_.ap_height_sigma_m, 2)).asDiagonal();
+  ap->covariance =
+      Eigen::Vector3d(s * s, s * s, std::pow(options_.ap_height_sigma_m, 2)).asDiagonal();
   ap->ray_sigma_m = s;
   ap_cov_valid_ = false;
 }
@@ -54,7 +55,8 @@ std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
     r.ambiguous = ambiguous;
     rays.push_back(r);
   };
-  for (const FixedRay& f : ap.fixed_rays) add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
+  for (const FixedRay& f : ap.fixed_rays)
+    add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
   for (const Keyframe& kf : keyframes_) {
     for (const RawBearing* b : Representatives(kf, ap.index)) {
       add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
@@ -69,18 +71,21 @@ void Smoother::RemoveApFromPrior(const ApTrack& ap) {
   if (prior_.Find(ap_key) < 0 && prior_.Find(bias_key) < 0) return;
   std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(prior_));
   if (!cost) return;
-  MarginalizationResult res = Marginalize({{cost.get(), nullptr, PriorBlocks()}}, {ap_key, bias_key});
+  MarginalizationResult res =
+      Marginalize({{cost.get(), nullptr, PriorBlocks()}}, {ap_key, bias_key});
   if (res.ok) prior_ = std::move(res.prior);
 }
 
 void Smoother::TryInitializeAps() {
   const int64_t now = keyframes_.back().t_ns;
   for (ApTrack& ap : aps_) {
-    const bool initialize = ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kTriangulation;
+    const bool initialize =
+        ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kTriangulation;
     const bool recheck = ap.state == ApState::kActive && !ap.mature && !ap.map_prior &&
                          tuning_.maturity_sigma_m > 0.0;
     if (!initialize && !recheck) continue;
-    const double interval = initialize ? tuning_.triangulation_interval_s : tuning_.recheck_interval_s;
+    const double interval =
+        initialize ? tuning_.triangulation_interval_s : tuning_.recheck_interval_s;
     if (now - ap.last_triangulation_ns < static_cast<int64_t>(1e9 * interval)) continue;
     ap.last_triangulation_ns = now;
     const std::vector<Ray2> rays = CollectRays(ap);
@@ -91,7 +96,8 @@ void Smoother::TryInitializeAps() {
     const std::optional<TriangulationResult> res = TriangulateRays(rays, topt);
     if (!res) {
       // The rays no longer support the candidate: it was a ghost.
-      if (ap.candidate && now - ap.candidate_ns > static_cast<int64_t>(2e9 * tuning_.triangulation_confirm_s)) {
+      if (ap.candidate &&
+          now - ap.candidate_ns > static_cast<int64_t>(2e9 * tuning_.triangulation_confirm_s)) {
         ap.candidate.reset();
       }
       continue;
@@ -111,7 +117,8 @@ void Smoother::TryInitializeAps() {
       ap.candidate_ns = now;
       continue;
     }
-    if (now - ap.candidate_ns < static_cast<int64_t>(1e9 * tuning_.triangulation_confirm_s)) continue;
+    if (now - ap.candidate_ns < static_cast<int64_t>(1e9 * tuning_.triangulation_confirm_s))
+      continue;
     if ((res->position - *ap.candidate).norm() > tuning_.triangulation_confirm_distance_m) {
       ap.candidate = res->position;  // moved: start confirming the new one
       ap.candidate_ns = now;
@@ -152,7 +159,8 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
     if (ap.init_prior_sigma_m > 0.0) {
       Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
       S(0, 0) = S(1, 1) = 1.0 / ap.init_prior_sigma_m;
-      add(PositionPriorFactor::Create(Eigen::Vector3d(ap.init_prior_xy.x(), ap.init_prior_xy.y(), 0), S),
+      add(PositionPriorFactor::Create(
+              Eigen::Vector3d(ap.init_prior_xy.x(), ap.init_prior_xy.y(), 0), S),
           nullptr, {ap_block});
     }
     if (ap.map_prior) {
@@ -160,29 +168,49 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
                                       PositionPriorFactor::SqrtInformation(ap.map_prior->second)),
           nullptr, {ap_block});
     }
-    for (const FixedRay& r : ap.fixed_rays) add(FixedRayFactor::Create(r), loss_.get(), {ap_block});
-    const int idx = prior_.Find(ap_block.key);
-    std::vector<BlockKey> others;
-    if (idx >= 0) {
-      for (const BlockKey& key : prior_.keys) {
-        if (key != ap_block.key) others.push_back(key);
+    const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
+    const BlockRef bias_block{{BlockKind::kBias, ap.index}, BlockType::kEuclidean, 1, &ap.bias};
+    for (const FixedRay& r : ap.fixed_rays) {
+      if (with_bias) {
+        add(FixedRayFactor::CreateWithBias(r), loss_.get(), {ap_block, bias_block});
+      } else {
+        add(FixedRayFactor::Create(r), loss_.get(), {ap_block});
       }
-      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, PriorBlocks());
     }
-    // The AP's marginal: eliminate everything else.
+    if (with_bias) add(BiasPrior(ap), nullptr, {bias_block});
+    const int idx = prior_.Find(ap_block.key);
+    const bool bias_in_prior = prior_.Find(bias_block.key) >= 0;
+    std::vector<BlockKey> others;
+    if (idx >= 0 || bias_in_prior) {
+      for (const BlockKey& key : prior_.keys) {
+        if (key != ap_block.key && key != bias_block.key) others.push_back(key);
+      }
+      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_))
+        add(c, nullptr, PriorBlocks());
+    }
+    // The AP's (and its bias's) marginal: eliminate everything else. Kept
+    // blocks are sorted by key: the AP (3), then the bias (1).
     MarginalizationResult marginal = Marginalize(factors, others);
     Eigen::Matrix3d cov = ap.covariance;
     if (marginal.ok && marginal.prior.A.rows() > 0) {
-      cov = MarginalCovariance(marginal.prior.Information(), 0, 3);
+      const Eigen::MatrixXd info = marginal.prior.Information();
+      cov = MarginalCovariance(info, 0, 3);
+      if (with_bias && info.rows() == 4) {
+        const double var = MarginalCovariance(info, 3, 1)(0, 0);
+        if (std::isfinite(var) && var > 0.0) {
+          // The bias goes with the map entry (its x–bias correlation is
+          // dropped); the bias prior used until now is part of it.
+          ap.bias_prior_mean = ap.bias;
+          ap.bias_prior_sigma = std::min(std::sqrt(var), options_.ap_bias_sigma_rad);
+        }
+      }
     }
-    if (idx >= 0) {
-      // The window prior without the AP (only the prior's own information is
-      // kept there; the unary factors go to the map entry alone).
-      // The AP's bias leaves with it (its information is dropped, not stored:
-      // conservative, never counted twice).
+    if (idx >= 0 || bias_in_prior) {
+      // The window prior without the AP and its bias (only the prior's own
+      // information is kept there; the unary factors go to the map entry
+      // alone).
       std::vector<LinearizedFactor> prior_only(factors.end() - 1, factors.end());
-      MarginalizationResult without =
-          Marginalize(prior_only, {ap_block.key, BlockKey{BlockKind::kBias, ap.index}});
+      MarginalizationResult without = Marginalize(prior_only, {ap_block.key, bias_block.key});
       if (without.ok) prior_ = std::move(without.prior);
     }
     ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), cov);

@@ -1,13 +1,13 @@
 // Smoother: the Ceres problem over the window, the solve, AP maturity.
+#include <ceres/normal_prior.h>
+#include <ceres/solver.h>
+#include <glog/logging.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Eigenvalues>
-#include <ceres/normal_prior.h>
-#include <ceres/solver.h>
-#include <glog/logging.h>
 
 #include "viwid/estimator/bearing_thinning.h"
 #include "viwid/estimator/factors/bearing_factor.h"
@@ -47,7 +47,8 @@ std::vector<const RawBearing*> Smoother::Representatives(const Keyframe& kf, int
   if (!kf.representatives_valid) {
     kf.representatives.clear();
     std::map<int, std::vector<int>> by_ap;
-    for (size_t i = 0; i < kf.bearings.size(); ++i) by_ap[kf.bearings[i].ap].push_back(static_cast<int>(i));
+    for (size_t i = 0; i < kf.bearings.size(); ++i)
+      by_ap[kf.bearings[i].ap].push_back(static_cast<int>(i));
     for (auto& [a, idx] : by_ap) {
       if (!options_.thin_bearings_per_keyframe || idx.size() <= 1) {
         kf.representatives[a] = idx;
@@ -58,7 +59,8 @@ std::vector<const RawBearing*> Smoother::Representatives(const Keyframe& kf, int
       // interval does not spread the samples.
       std::vector<double> angles;
       angles.reserve(idx.size());
-      for (int i : idx) angles.push_back(kf.bearings[i].azimuth_rad + Yaw(kf.bearings[i].k_T_array.linear()));
+      for (int i : idx)
+        angles.push_back(kf.bearings[i].azimuth_rad + Yaw(kf.bearings[i].k_T_array.linear()));
       kf.representatives[a] = {idx[CircularMedoid(angles)]};
     }
     kf.representatives_valid = true;
@@ -68,6 +70,14 @@ std::vector<const RawBearing*> Smoother::Representatives(const Keyframe& kf, int
   if (it == kf.representatives.end()) return out;
   for (int i : it->second) out.push_back(&kf.bearings[i]);
   return out;
+}
+
+ceres::CostFunction* Smoother::BiasPrior(const ApTrack& ap) const {
+  ceres::Matrix A(1, 1);
+  A(0, 0) = 1.0 / (ap.bias_prior_sigma > 0.0 ? ap.bias_prior_sigma : options_.ap_bias_sigma_rad);
+  ceres::Vector b(1);
+  b(0) = ap.bias_prior_mean;
+  return new ceres::NormalPrior(A, b);
 }
 
 void Smoother::BuildProblem(ceres::Problem* problem) {
@@ -95,8 +105,8 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
       Eigen::Matrix3d Sxy = Eigen::Matrix3d::Zero();
       Sxy(0, 0) = Sxy(1, 1) = 1.0 / ap.init_prior_sigma_m;
       problem->AddResidualBlock(
-          PositionPriorFactor::Create(Eigen::Vector3d(ap.init_prior_xy.x(), ap.init_prior_xy.y(), 0.0),
-                                      Sxy),
+          PositionPriorFactor::Create(
+              Eigen::Vector3d(ap.init_prior_xy.x(), ap.init_prior_xy.y(), 0.0), Sxy),
           nullptr, ap.x.data());
     }
     if (ap.map_prior) {
@@ -107,11 +117,7 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
     }
     if (with_bias) {
       problem->AddParameterBlock(&ap.bias, 1);
-      ceres::Matrix A(1, 1);
-      A(0, 0) = 1.0 / options_.ap_bias_sigma_rad;
-      ceres::Vector b(1);
-      b(0) = 0.0;
-      problem->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, &ap.bias);
+      problem->AddResidualBlock(BiasPrior(ap), nullptr, &ap.bias);
     }
     for (const FixedRay& ray : ap.fixed_rays) {
       if (with_bias) {
@@ -133,7 +139,8 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
           problem->AddResidualBlock(BearingFactor::CreateWithBias(c), loss_.get(), kf.x.data(),
                                     ap.x.data(), &ap.bias);
         } else {
-          problem->AddResidualBlock(BearingFactor::Create(c), loss_.get(), kf.x.data(), ap.x.data());
+          problem->AddResidualBlock(BearingFactor::Create(c), loss_.get(), kf.x.data(),
+                                    ap.x.data());
         }
       }
     }
@@ -166,7 +173,8 @@ void Smoother::Solve(int max_iterations) {
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type =
       tuning_.sparse_linear_solver ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
-  so.max_num_iterations = max_iterations > 0 ? max_iterations : static_cast<int>(options_.max_iterations);
+  so.max_num_iterations =
+      max_iterations > 0 ? max_iterations : static_cast<int>(options_.max_iterations);
   so.max_solver_time_in_seconds = max_iterations > 0 ? 1e6 : options_.max_solve_time_s;
   so.num_threads = std::max<int>(1, static_cast<int>(options_.num_threads));
   so.logging_type = ceres::SILENT;
@@ -223,7 +231,8 @@ void Smoother::UpdateMaturity() {
       origins.push_back(wa.translation().head<2>());
       sigmas.push_back(sigma * tuning_.ray_sigma_inflation);
     };
-    for (const FixedRay& r : ap.fixed_rays) consider(r.world_T_array, r.azimuth_rad, r.ambiguous, r.sigma_rad);
+    for (const FixedRay& r : ap.fixed_rays)
+      consider(r.world_T_array, r.azimuth_rad, r.ambiguous, r.sigma_rad);
     for (const Keyframe& kf : keyframes_) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = WorldTArray(kf, *b);
@@ -245,6 +254,7 @@ void Smoother::UpdateMaturity() {
       ap.mature = false;
       ap.init_prior_sigma_m = 0.0;
       ap.bias = 0.0;
+      ap.bias_prior_mean = ap.bias_prior_sigma = 0.0;
       ap.rssi.Reset();
       ++stats_.aps_relocated;
       continue;

@@ -1,12 +1,13 @@
 // An AP unseen for ap_dormant_after_s leaves the window into the persistent
 // map (its marginal: mean + covariance), is eliminated from the
 // marginalization prior (with its bias), and
-// comes back with the map entry as its only prior when seen again. A map
-// loaded from a checkpoint is used the same way.
-#include <functional>
+// comes back with the map entry as its only prior when seen again; its
+// bias's marginal goes with the entry. A map loaded from a checkpoint is used
+// the same way.
+#include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
+#include <functional>
 
 #include "fixtures.h"
 #include "viwid/estimator/smoother.h"
@@ -19,8 +20,10 @@ using testing::TrueAzimuth;
 
 const std::vector<Eigen::Vector3d> kAps = {{2.0, 3.0, 2.5}, {-3.0, -2.0, 2.5}};
 
-// Circle at 0.5 m/s; AP 0 is heard only outside [60 s, 140 s).
-void Drive(Estimator* est, double until_s, const std::function<void(double)>& each) {
+// Circle at 0.5 m/s; AP 0 is heard only outside [60 s, 140 s), its bearings
+// offset by bias0 (rad).
+void Drive(Estimator* est, double until_s, const std::function<void(double)>& each,
+           double bias0 = 0.0) {
   const double dt = 0.05;
   for (int k = 0; k * dt <= until_s; ++k) {
     const double t = k * dt;
@@ -33,7 +36,7 @@ void Drive(Estimator* est, double until_s, const std::function<void(double)>& ea
         b.t_ns = t_ns;
         b.ap_id = testing::ApName(j);
         b.azimuth_rad = WrapAngle(TrueAzimuth(pose, est->options().body_T_array, kAps[j]) +
-                                  0.02 * std::sin(1.3 * k + j));
+                                  0.02 * std::sin(1.3 * k + j) + (j == 0 ? bias0 : 0.0));
         est->AddBearing(b);
       }
     }
@@ -81,6 +84,39 @@ TEST(Dormancy, AnUnseenApLeavesThePriorIntoTheMapAndComesBackFromIt) {
   const ApTrack& ap = est.smoother().aps()[0];
   EXPECT_TRUE(ap.map_prior.has_value());
   EXPECT_LT((Eigen::Vector2d(ap.x[0], ap.x[1]) - kAps[0].head<2>()).norm(), 0.3);
+}
+
+// A returning AP keeps what was known of its bias: its prior is the bias's
+// marginal when it left (not the zero-mean default), so the first bearings
+// after its return do not drag the bias — and with it the heading — around.
+TEST(Dormancy, TheBiasMarginalGoesWithTheMapEntry) {
+  EstimatorOptions o;
+  o.window_s = 10.0;
+  o.ap_dormant_after_s = 30.0;
+  Estimator est(o);
+  const double bias = 0.08;
+  bool was_dormant = false;
+  double prior_mean = 0.0, prior_sigma = 0.0, worst_after_return = 0.0;
+  Drive(
+      &est, 160.0,
+      [&](double t) {
+        const auto& aps = est.smoother().aps();
+        if (aps.empty()) return;
+        if (aps[0].state == ApState::kDormant) {
+          was_dormant = true;
+          prior_mean = aps[0].bias_prior_mean;
+          prior_sigma = aps[0].bias_prior_sigma;
+        }
+        if (was_dormant && t >= 140.0) {
+          worst_after_return = std::max(worst_after_return, std::abs(aps[0].bias - bias));
+        }
+      },
+      bias);
+  ASSERT_TRUE(was_dormant);
+  EXPECT_NEAR(prior_mean, bias, 0.02);
+  EXPECT_GT(prior_sigma, 0.0);
+  EXPECT_LT(prior_sigma, 0.5 * o.ap_bias_sigma_rad);
+  EXPECT_LT(worst_after_return, 0.03);
 }
 
 TEST(Dormancy, ALoadedMapIsUsedAsAPriorWhenTheApIsSeen) {

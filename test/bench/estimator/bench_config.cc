@@ -17,8 +17,16 @@ using Setter = std::function<void(Config*, double)>;
 const std::map<std::string, Setter>& Setters() {
   static const std::map<std::string, Setter> setters = {
       {"sigma", [](Config* c, double v) { c->options.bearing_sigma_rad = v; }},
-      {"huber", [](Config* c, double v) { c->options.loss = RobustLoss::kHuber; c->options.loss_scale = v; }},
-      {"cauchy", [](Config* c, double v) { c->options.loss = RobustLoss::kCauchy; c->options.loss_scale = v; }},
+      {"huber",
+       [](Config* c, double v) {
+         c->options.loss = RobustLoss::kHuber;
+         c->options.loss_scale = v;
+       }},
+      {"cauchy",
+       [](Config* c, double v) {
+         c->options.loss = RobustLoss::kCauchy;
+         c->options.loss_scale = v;
+       }},
       {"gate", [](Config* c, double v) { c->options.gate_rad = v; }},
       {"bias", [](Config* c, double v) { c->options.ap_bias_sigma_rad = v; }},
       {"window", [](Config* c, double v) { c->options.window_s = v; }},
@@ -26,26 +34,34 @@ const std::map<std::string, Setter>& Setters() {
       {"iters", [](Config* c, double v) { c->options.max_iterations = static_cast<uint32_t>(v); }},
       {"time", [](Config* c, double v) { c->options.max_solve_time_s = v; }},
       {"kfint", [](Config* c, double v) { c->options.keyframe_interval_s = v; }},
-      {"rssi", [](Config* c, double v) {
+      {"rssi",
+       [](Config* c, double v) {
          c->options.ap_init = v > 0.0 ? ApInitMethod::kRssiPeak : ApInitMethod::kTriangulation;
        }},
       {"mat", [](Config* c, double v) { c->tuning.maturity_sigma_m = v; }},
       {"matinl", [](Config* c, double v) { c->tuning.maturity_min_inlier_share = v; }},
       {"matage", [](Config* c, double v) { c->tuning.maturity_min_age_s = v; }},
-      {"matobs", [](Config* c, double v) { c->tuning.maturity_min_observations = static_cast<int>(v); }},
+      {"matobs",
+       [](Config* c, double v) { c->tuning.maturity_min_observations = static_cast<int>(v); }},
       {"demote", [](Config* c, double v) { c->tuning.demote_below_inlier_share = v; }},
       {"inl", [](Config* c, double v) { c->tuning.prior_inlier_sigmas = v; }},
       {"rayinf", [](Config* c, double v) { c->tuning.ray_sigma_inflation = v; }},
-      {"maxrays", [](Config* c, double v) { c->tuning.max_fixed_rays_per_ap = static_cast<int>(v); }},
-      {"maxrays_mature", [](Config* c, double v) { c->tuning.max_fixed_rays_mature = static_cast<int>(v); }},
+      {"maxrays",
+       [](Config* c, double v) { c->tuning.max_fixed_rays_per_ap = static_cast<int>(v); }},
+      {"maxrays_mature",
+       [](Config* c, double v) { c->tuning.max_fixed_rays_mature = static_cast<int>(v); }},
+      {"rayposs", [](Config* c, double v) { c->tuning.fixed_ray_position_sigma_m = v; }},
+      {"rayyaws", [](Config* c, double v) { c->tuning.fixed_ray_yaw_sigma_rad = v; }},
       {"rayspacing", [](Config* c, double v) { c->tuning.fixed_ray_min_spacing_m = v; }},
       {"relocate", [](Config* c, double v) { c->tuning.relocate_distance_m = v; }},
       {"confirm", [](Config* c, double v) { c->tuning.triangulation_confirm_s = v; }},
       {"tmaxsig", [](Config* c, double v) { c->tuning.triangulation.max_sigma_m = v; }},
       {"tspread", [](Config* c, double v) { c->tuning.triangulation.min_spread_rad = v; }},
       {"tinl", [](Config* c, double v) { c->tuning.triangulation.inlier_rad = v; }},
-      {"tmin", [](Config* c, double v) { c->tuning.triangulation.min_inliers = static_cast<int>(v); }},
-      {"tblocks", [](Config* c, double v) { c->tuning.triangulation.min_time_blocks = static_cast<int>(v); }},
+      {"tmin",
+       [](Config* c, double v) { c->tuning.triangulation.min_inliers = static_cast<int>(v); }},
+      {"tblocks",
+       [](Config* c, double v) { c->tuning.triangulation.min_time_blocks = static_cast<int>(v); }},
       {"efgain", [](Config* c, double v) { c->tuning.endfire_gain = v; }},
       {"efstart", [](Config* c, double v) { c->tuning.endfire_start_rad = v; }},
       {"eflim", [](Config* c, double v) { c->tuning.triangulation.endfire_limit_rad = v; }},
@@ -102,7 +118,8 @@ void ApplyOverrides(const std::string& overrides, Config* config) {
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
     const size_t eq = item.find('=');
-    if (eq == std::string::npos) throw std::invalid_argument("override '" + item + "' is not key=value");
+    if (eq == std::string::npos)
+      throw std::invalid_argument("override '" + item + "' is not key=value");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
     auto it = Setters().find(key);
     if (it == Setters().end()) throw std::invalid_argument("unknown override key '" + key + "'");

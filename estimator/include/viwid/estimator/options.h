@@ -3,9 +3,8 @@
 // protobuf configuration into this struct; the library never sees protobuf.
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 
 namespace viwid::est {
 
@@ -43,8 +42,12 @@ struct EstimatorOptions {
   // Array mounting: array frame -> body frame.
   Eigen::Isometry3d body_T_array = Eigen::Isometry3d::Identity();
   // Solver.
+  // Solves end by max_iterations, so that the result is a function of the
+  // inputs only (the daemon and `viwid run` give identical poses); the wall
+  // clock budget is a safety net far above a normal solve (a budget that
+  // binds makes the result load dependent).
   uint32_t max_iterations = 10;
-  double max_solve_time_s = 0.02;
+  double max_solve_time_s = 1.0;
   uint32_t num_threads = 1;
   // Batch mode (reference only): nothing is ever marginalized.
   bool batch = false;

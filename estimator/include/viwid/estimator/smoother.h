@@ -12,6 +12,10 @@
 // (AP immature or not yet initialized) or dropped (outlier).
 #pragma once
 
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -19,10 +23,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <ceres/loss_function.h>
-#include <ceres/manifold.h>
-#include <ceres/problem.h>
 
 #include "viwid/estimator/ap_initializer.h"
 #include "viwid/estimator/estimator.h"
@@ -71,6 +71,12 @@ struct ApTrack {
   // Persistent-map prior (dormant or loaded AP seen again): its information
   // lives only here; the AP is not in the marginalization prior meanwhile.
   std::optional<std::pair<Eigen::Vector3d, Eigen::Matrix3d>> map_prior;
+  // The bias's prior (mean, σ rad): N(0, ap_bias_sigma_rad) until the AP
+  // goes dormant, then its marginal from then (kept with the map entry, so
+  // an AP seen again does not restart its bias from zero: a bias restarted
+  // from zero is pulled by the first few bearings and turns the heading).
+  double bias_prior_mean = 0.0;
+  double bias_prior_sigma = 0.0;  // 0: ap_bias_sigma_rad
   // Loose horizontal prior from initialization (σ m), 0 = none.
   double init_prior_sigma_m = 0.0;
   Eigen::Vector2d init_prior_xy = Eigen::Vector2d::Zero();
@@ -94,8 +100,8 @@ struct MarginalizedBearing {
   int64_t t_ns = 0;
   std::string ap_id;
   double whitened_residual = 0.0;
-  double weight = 0.0;       // robust weight frozen into the prior (0: not in the prior)
-  bool fixed_ray = false;    // became a fixed-pose ray instead
+  double weight = 0.0;     // robust weight frozen into the prior (0: not in the prior)
+  bool fixed_ray = false;  // became a fixed-pose ray instead
 };
 
 class Smoother {
@@ -164,6 +170,8 @@ class Smoother {
   void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
   void UpdateDormancy(int64_t now_ns);
   void ComputeApCovariances() const;
+  // The bias's prior as a factor (mean and σ from the ApTrack or the options).
+  ceres::CostFunction* BiasPrior(const ApTrack& ap) const;
 
   EstimatorOptions options_;
   EstimatorTuning tuning_;
