@@ -106,6 +106,7 @@ BENCHMARK(BM_UpdateLatency)
     ->Args({20, 16, 0})
     ->Args({20, 8, 3})
     ->Args({20, 8, 5})
+    ->Args({20, 8, 10})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -46,7 +46,7 @@ struct EstimatorOptions {
   // inputs only (the daemon and `viwid run` give identical poses); the wall
   // clock budget is a safety net far above a normal solve (a budget that
   // binds makes the result load dependent).
-  uint32_t max_iterations = 10;
+  uint32_t max_iterations = 5;
   double max_solve_time_s = 1.0;
   uint32_t num_threads = 1;
   // Batch mode (reference only): nothing is ever marginalized.

@@ -18,7 +18,7 @@ struct EstimatorTuning {
   // (the authors' behaviour).
   double maturity_sigma_m = 0.5;
   int maturity_min_observations = 15;
-  double maturity_min_age_s = 10.0;  // and this long after initialization
+  double maturity_min_age_s = 10.0;        // and this long after initialization
   double maturity_min_inlier_share = 0.7;  // of its rays within 2σ of the estimate
   double demote_below_inlier_share = 0.4;  // a mature AP is demoted below this
   // Bearings whose whitened residual exceeds this at marginalization time do
@@ -43,10 +43,14 @@ struct EstimatorTuning {
   double fixed_ray_position_sigma_m = 0.15;
   double fixed_ray_yaw_sigma_rad = 0.01;
   int max_fixed_rays_per_ap = 48;
-  // A mature AP keeps at most this many (the most spread). Fewer save solve
-  // time but drop information: 16 cost the fixed-lag/batch comparison its
-  // 10% margin on clean data and was mixed on DESIGN §6 data, so by default
-  // none are dropped.
+  // A mature AP keeps at most this many (the most spread). A fixed ray's
+  // pose is frozen at its estimate when it left the window, often before the
+  // AP was mapped well (that time's heading/position error is in it, not in
+  // its σ). Measured over seeds 1–8 (VIO/square, docs/estimator.md): 8 makes
+  // every seed better than odometry (worst seed 0.62 → 0.46 m with ≤ 5
+  // iterations) and saves ~320 residual blocks at 8 APs, but it fails
+  // EstimatorSmoke (circle with unmodelled yaw drift: APs 0.7–0.8 m off) and
+  // regressed wheel odometry at 10 iterations, so the default keeps all.
   int max_fixed_rays_mature = 48;
   double fixed_ray_min_spacing_m = 0.5;
   // Horizontal prior on a newly initialized AP: the RSSI-peak estimate's
