@@ -58,15 +58,23 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
        -DVIWID_FUZZ_SECONDS="$FUZZ_SECONDS" >/dev/null &&
      step "asan+ubsan build" cmake --build build-asan -j"$JOBS"; then
     if [[ "$ONLY" != fuzz ]]; then
-      # Not run here: accuracy bars on simulated data whose margin depends on
-      # the compiler's floating-point code (clang -O1 here, gcc -O3 in the
-      # normal suite, where they run and pass). Under clang they miss by
-      # margin, with no sanitizer report: calibration 1.14 deg vs its 1 deg
-      # bar; the fixed-lag median 0.154 m vs odometry's 0.143 m on that test's
-      # short run (docs/DEVELOPING.md, "Reliability builds").
-      ASAN_SKIP='CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
+      # Not run here, each for a reason that is not memory safety (all run in
+      # the normal suite; docs/DEVELOPING.md, "Reliability builds"):
+      # - label deploy: the unit, strace sandbox and .deb tests check the
+      #   packaging; LeakSanitizer cannot run under strace (ptrace).
+      # - clients.install_find_package: links an uninstrumented consumer
+      #   against the instrumented static libraries.
+      # - DaemonLoad.Flood...: bounds peak RSS at 256 MB; ASan's shadow memory
+      #   and quarantine put it at ~340 MB.
+      # - two accuracy bars on simulated data whose margin depends on the
+      #   compiler's floating-point code (clang -O1 here, gcc -O3 there): they
+      #   miss by margin with no sanitizer report (calibration 1.14 deg vs 1;
+      #   fixed-lag median 0.154 m vs odometry's 0.143 m on that short run).
+      ASAN_SKIP='clients\.install_find_package|DaemonLoad\.FloodIsCounted'
+      ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
+      ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
-        --timeout 900 -LE fuzz -E "$ASAN_SKIP"
+        --timeout 900 -LE 'fuzz|deploy' -E "$ASAN_SKIP"
     fi
     # Two at a time: each fuzzer is one process on one core.
     step "fuzz (${FUZZ_SECONDS} s/target)" ctest --test-dir build-asan --output-on-failure \
