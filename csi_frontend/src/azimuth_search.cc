@@ -11,7 +11,7 @@ AzimuthSearch::AzimuthSearch(const ArrayGeometry& array, double grid_step_rad, d
   // The grid holds one steering vector per cell: refuse steps that would make
   // it empty, infinite or enormous (the config checker gives the user-facing
   // message; this guards direct library use).
-  if (!(std::isfinite(grid_step_rad) && grid_step_rad >= 1e-4 && grid_step_rad <= 0.5)) {
+  if (!IsValidGridStep(grid_step_rad)) {
     throw std::invalid_argument("AzimuthSearch: grid step must be in [1e-4, 0.5] rad");
   }
   const double c = array.search_center_rad(), hw = array.search_half_width_rad();

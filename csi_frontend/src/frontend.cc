@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "viwid/csi/azimuth_search.h"
+#include "viwid/csi/azimuth_search.h"
 #include "viwid/csi/packet_check.h"
 
 namespace viwid::csi {
@@ -42,8 +44,7 @@ std::string ValidateFrontendOptions(const FrontendOptions& o) {
   if (!(o.transmitter_idle_s >= 0.0)) return "transmitter_idle_s must be >= 0";
   if (o.recompute_every < 1) return "recompute_every must be >= 1";
   const EstimatorOptions& e = o.estimator;
-  // One steering vector per grid cell: below 1e-4 rad the grid grows without use.
-  if (!(e.grid_step_rad >= 1e-4) || e.grid_step_rad > 0.5)
+  if (!AzimuthSearch::IsValidGridStep(e.grid_step_rad))
     return "grid_step_rad must be in [1e-4, 0.5]";
   if (!(e.refine_tolerance_rad > 0.0) || e.refine_tolerance_rad > e.grid_step_rad) {
     return "refine_tolerance_rad must be in (0, grid_step_rad]";

@@ -19,9 +19,8 @@
 // takes over.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "viwid/csi/array_geometry.h"
 
@@ -29,6 +28,16 @@ namespace viwid::csi {
 
 class AzimuthSearch {
  public:
+  // The accepted coarse grid steps: the grid holds one steering vector per
+  // cell, so below the minimum it grows without use (the refinement already
+  // reaches well under 0.1 deg) and above the maximum it misses peaks.
+  static constexpr double kMinGridStepRad = 1e-4;
+  static constexpr double kMaxGridStepRad = 0.5;
+  static bool IsValidGridStep(double step_rad) {
+    return step_rad >= kMinGridStepRad && step_rad <= kMaxGridStepRad;  // false for NaN
+  }
+
+  // Throws std::invalid_argument when !IsValidGridStep(grid_step_rad).
   AzimuthSearch(const ArrayGeometry& array, double grid_step_rad, double tolerance_rad);
 
   const std::vector<double>& grid() const { return grid_; }
@@ -67,13 +76,13 @@ class AzimuthSearch {
   double lo_, hi_;  // range ends (ambiguous arrays)
   std::vector<double> grid_;
   double cached_wavelength_ = 0.0;
-  Eigen::MatrixXcd steering_;     // M x G
+  Eigen::MatrixXcd steering_;       // M x G
   Eigen::MatrixXf steering_split_;  // G x 2M: [Re A^T, Im A^T]
-  Eigen::MatrixXd positions_;     // 2 x M
-  Eigen::MatrixXf w_split_;       // 2M x 2T scratch
-  Eigen::MatrixXf product_;       // G x 2T scratch
-  Eigen::VectorXf column_;        // G scratch
-  Eigen::VectorXf power_;         // G, the result of GridScores
+  Eigen::MatrixXd positions_;       // 2 x M
+  Eigen::MatrixXf w_split_;         // 2M x 2T scratch
+  Eigen::MatrixXf product_;         // G x 2T scratch
+  Eigen::VectorXf column_;          // G scratch
+  Eigen::VectorXf power_;           // G, the result of GridScores
 };
 
 }  // namespace viwid::csi
