@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -104,17 +105,23 @@ double ScoreRays(const std::vector<Ray2>& rays, const Eigen::Vector2d& p,
   return score;
 }
 
-std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays,
-                                                   const TriangulationOptions& o) {
+namespace {
+
+struct Candidate {
+  Eigen::Vector2d point;
+  double score;
+};
+
+// RANSAC hypotheses: the intersections of random ray pairs (for an ambiguous
+// ray either branch), in front of both, each with its MSAC score.
+std::vector<Candidate> RansacCandidates(const std::vector<Ray2>& rays,
+                                        const TriangulationOptions& o) {
+  std::vector<Candidate> out;
   const int n = static_cast<int>(rays.size());
-  if (n < std::max(o.min_rays, 2)) return std::nullopt;
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<int> pick(0, n - 1);
   std::bernoulli_distribution coin(0.5);
   const double sin_min = std::sin(o.min_pair_angle_rad);
-  double best_score = std::numeric_limits<double>::infinity();
-  Eigen::Vector2d best = Eigen::Vector2d::Zero();
-  bool found = false;
   for (int it = 0; it < o.ransac_iterations; ++it) {
     const int i = pick(rng);
     const int j = pick(rng);
@@ -130,17 +137,23 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
     const double u = (da.x() * rhs.y() - da.y() * rhs.x()) / det;
     if (s < o.min_range_m || u < o.min_range_m || s > o.max_range_m || u > o.max_range_m) continue;
     const Eigen::Vector2d p = a.origin + s * da;
-    const double score = ScoreRays(rays, p, o);
-    if (score < best_score) {
-      best_score = score;
-      best = p;
-      found = true;
-    }
+    out.push_back({p, ScoreRays(rays, p, o)});
   }
-  if (!found) return std::nullopt;
+  return out;
+}
 
-  // Refinement: Gauss-Newton with Cauchy weights (scale 2σ).
-  Eigen::Vector2d p = best;
+// The lowest-scoring candidate (the first of equals); nullptr if none.
+const Candidate* BestOf(const std::vector<Candidate>& candidates) {
+  const Candidate* best = nullptr;
+  for (const Candidate& c : candidates) {
+    if (best == nullptr || c.score < best->score) best = &c;
+  }
+  return best;
+}
+
+// Gauss-Newton with Cauchy weights (scale 2σ) on the rays near the point.
+std::optional<Eigen::Vector2d> Refine(const std::vector<Ray2>& rays, Eigen::Vector2d p,
+                                      const TriangulationOptions& o) {
   const double c2 = 4.0 * o.sigma_rad * o.sigma_rad;
   for (int iter = 0; iter < 15; ++iter) {
     Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
@@ -162,6 +175,51 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
     if (!p.allFinite()) return std::nullopt;
     if (step.norm() < 1e-4) break;
   }
+  return p;
+}
+
+}  // namespace
+
+namespace {
+
+double AlternativeScore(const std::vector<Ray2>& rays, const std::vector<Candidate>& candidates,
+                        const Eigen::Vector2d& point, const TriangulationOptions& o) {
+  double best = std::numeric_limits<double>::infinity();
+  if (o.alternative_distance_m <= 0.0) return best;
+  std::vector<Candidate> far;
+  for (const Candidate& c : candidates) {
+    if ((c.point - point).norm() >= o.alternative_distance_m) far.push_back(c);
+  }
+  const Candidate* alt = BestOf(far);
+  if (alt == nullptr) return best;
+  best = alt->score;
+  // Refined, so that it competes on equal terms with a refined estimate;
+  // refinement that walks back into the point's own basin does not count.
+  const std::optional<Eigen::Vector2d> refined = Refine(rays, alt->point, o);
+  if (refined && (*refined - point).norm() >= o.alternative_distance_m) {
+    best = std::min(best, ScoreRays(rays, *refined, o));
+  }
+  return best;
+}
+
+}  // namespace
+
+double BestAlternativeScore(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
+                            const TriangulationOptions& o) {
+  if (rays.size() < 2 || o.alternative_distance_m <= 0.0) return std::numeric_limits<double>::infinity();
+  return AlternativeScore(rays, RansacCandidates(rays, o), point, o);
+}
+
+std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays,
+                                                   const TriangulationOptions& o) {
+  const int n = static_cast<int>(rays.size());
+  if (n < std::max(o.min_rays, 2)) return std::nullopt;
+  const std::vector<Candidate> candidates = RansacCandidates(rays, o);
+  const Candidate* best = BestOf(candidates);
+  if (best == nullptr) return std::nullopt;
+  const std::optional<Eigen::Vector2d> refined = Refine(rays, best->point, o);
+  if (!refined) return std::nullopt;
+  const Eigen::Vector2d p = *refined;
 
   TriangulationResult res;
   res.position = p;
@@ -201,6 +259,16 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
   res.covariance = info.inverse();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(res.covariance);
   if (std::sqrt(std::max(es.eigenvalues()[1], 0.0)) > o.max_sigma_m) return std::nullopt;
+  res.score = ScoreRays(rays, p, o);
+  const bool any_ambiguous =
+      std::any_of(rays.begin(), rays.end(), [](const Ray2& r) { return r.ambiguous; });
+  if (any_ambiguous) {
+    // Linear arrays: a mirror image or a ghost of end-fire garbage can
+    // explain the rays nearly as well as the AP; only a decisive margin
+    // (rays that the alternative cannot explain) counts.
+    res.alternative_score = AlternativeScore(rays, candidates, p, o);
+    if (res.alternative_score - res.score < o.ambiguous_min_margin) return std::nullopt;
+  }
   return res;
 }
 

@@ -11,6 +11,7 @@
 
 #include "viwid/estimator/bearing_thinning.h"
 #include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
@@ -134,6 +135,25 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = WorldTArray(kf, *b);
         if ((Eigen::Vector2d(ap.x[0], ap.x[1]) - wa.translation().head<2>()).norm() < 0.2) continue;
+        if (b->ambiguous && !ap.mature && tuning_.immature_ambiguous_rays_hold_pose) {
+          // An immature AP seen by a linear array may sit in a wrong basin
+          // (a mirror image, a ghost of end-fire garbage): its bearings
+          // place the AP from the poses but do not move the poses — a ray
+          // from the pose's current estimate, on the AP alone.
+          FixedRay ray;
+          ray.t_ns = b->t_ns;
+          ray.world_T_array = wa;
+          ray.azimuth_rad = b->azimuth_rad;
+          ray.sigma_rad = BearingSigma(*b, wa, ap);
+          ray.ambiguous = true;
+          if (with_bias) {
+            problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_.get(), ap.x.data(),
+                                      &ap.bias);
+          } else {
+            problem->AddResidualBlock(FixedRayFactor::Create(ray), loss_.get(), ap.x.data());
+          }
+          continue;
+        }
         BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b, wa, ap), b->ambiguous};
         if (with_bias) {
           problem->AddResidualBlock(BearingFactor::CreateWithBias(c), loss_.get(), kf.x.data(),
@@ -225,6 +245,14 @@ void Smoother::UpdateMaturity() {
     std::vector<double> sigmas;
     int total = 0;
     auto consider = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, double sigma) {
+      // A linear array's ray near end-fire (by its report or by the
+      // estimate) carries no information and, with its inflated σ, would
+      // agree with any estimate: it neither supports nor contradicts one.
+      if (ambiguous && tuning_.maturity_max_endfire_factor > 0.0 &&
+          std::max(EndfireFactor(z, true), EndfireFactor(PredictBearing(wa, x), true)) >
+              tuning_.maturity_max_endfire_factor) {
+        return;
+      }
       ++total;
       const double r = BearingResidual(wa, x, z - ap.bias, ambiguous);
       if (std::abs(r) > 2.0 * sigma) return;

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -90,6 +91,12 @@ struct TriangulationOptions {
   // towards broadside (DESIGN §6), so such a ray neither supports nor
   // contradicts a candidate.
   double endfire_limit_rad = 1.05;
+  // Ambiguous rays only: the best hypothesis at least alternative_distance_m
+  // from the estimate (BestAlternativeScore) must cost at least
+  // ambiguous_min_margin more (MSAC units ≈ rays it explains worse) than
+  // the estimate, else the triangulation is refused as undecided.
+  double alternative_distance_m = 1.5;
+  double ambiguous_min_margin = 3.0;
   uint64_t seed = 1;
 };
 
@@ -97,7 +104,8 @@ struct TriangulationResult {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
   int inliers = 0;
-  double spread_rad = 0.0;
+  double spread_rad = 0.0;  double score = 0.0;                                               // MSAC cost
+  double alternative_score = std::numeric_limits<double>::infinity();  // ambiguous rays
 };
 
 std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays,
@@ -107,6 +115,13 @@ std::optional<TriangulationResult> TriangulateRays(const std::vector<Ray2>& rays
 // Σ min(e²/inlier², 1), an uninformative ambiguous ray ½, a ray too close 1.
 double ScoreRays(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
                  const TriangulationOptions& options);
+
+// The MSAC cost of the best other explanation of the rays: the lowest over
+// the RANSAC hypotheses (refined) at least options.alternative_distance_m
+// from `point`; +inf if there is none. For linear arrays, whose rays a
+// mirror image or a ghost can also explain.
+double BestAlternativeScore(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
+                            const TriangulationOptions& options);
 
 // Angular extent (radians, [0, 2π)) of the directions from `point` to the
 // origins: 2π minus the largest gap between them.

@@ -21,6 +21,16 @@ struct EstimatorTuning {
   double maturity_min_age_s = 10.0;        // and this long after initialization
   double maturity_min_inlier_share = 0.7;  // of its rays within 2σ of the estimate
   double demote_below_inlier_share = 0.4;  // a mature AP is demoted below this
+  // Ambiguous (linear-array) rays whose σ the end-fire factor (below) would
+  // multiply by more than this, by the report or by the estimate, are left
+  // out of the maturity/demotion counts: their huge σ makes them "agree"
+  // with any estimate, which let ghosts mature. 0 = count every ray.
+  double maturity_max_endfire_factor = 2.0;
+  // Window bearings of a linear array (ambiguous) to an immature AP enter
+  // as rays from the pose's current estimate: they place the AP but do not
+  // move the pose, so an AP still in a wrong basin does not turn the
+  // trajectory towards it.
+  bool immature_ambiguous_rays_hold_pose = true;
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
