@@ -1,11 +1,10 @@
 #include "viwid/estimator/ap_initializer.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include <Eigen/Eigenvalues>
 
 #include "viwid/estimator/pose.h"
 
@@ -206,7 +205,8 @@ double AlternativeScore(const std::vector<Ray2>& rays, const std::vector<Candida
 
 double BestAlternativeScore(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
                             const TriangulationOptions& o) {
-  if (rays.size() < 2 || o.alternative_distance_m <= 0.0) return std::numeric_limits<double>::infinity();
+  if (rays.size() < 2 || o.alternative_distance_m <= 0.0)
+    return std::numeric_limits<double>::infinity();
   return AlternativeScore(rays, RansacCandidates(rays, o), point, o);
 }
 

@@ -231,6 +231,19 @@ void Smoother::Solve(int max_iterations) {
   ap_cov_valid_ = false;
 }
 
+bool Smoother::AmbiguityDecided(const ApTrack& ap) const {
+  // The estimate must explain its rays decisively better than any other
+  // point (a mirror image, a ghost of end-fire garbage): the same margin as
+  // the triangulation that placed it, on the rays available now.
+  const std::vector<Ray2> rays = CollectRays(ap);
+  TriangulationOptions topt = tuning_.triangulation;
+  topt.sigma_rad = options_.bearing_sigma_rad;
+  topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
+  const Eigen::Vector2d xy(ap.x[0], ap.x[1]);
+  return BestAlternativeScore(rays, xy, topt) - ScoreRays(rays, xy, topt) >=
+         topt.ambiguous_min_margin;
+}
+
 void Smoother::UpdateMaturity() {
   // Per AP: its rays (fixed ones and the window's representatives) at the
   // current estimate. The inliers (|r| ≤ 2σ) give the horizontal information
@@ -244,6 +257,7 @@ void Smoother::UpdateMaturity() {
     std::vector<Eigen::Vector2d> origins;
     std::vector<double> sigmas;
     int total = 0;
+    bool any_ambiguous = false;
     auto consider = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, double sigma) {
       // A linear array's ray near end-fire (by its report or by the
       // estimate) carries no information and, with its inflated σ, would
@@ -254,6 +268,7 @@ void Smoother::UpdateMaturity() {
         return;
       }
       ++total;
+      any_ambiguous = any_ambiguous || ambiguous;
       const double r = BearingResidual(wa, x, z - ap.bias, ambiguous);
       if (std::abs(r) > 2.0 * sigma) return;
       origins.push_back(wa.translation().head<2>());
@@ -303,11 +318,14 @@ void Smoother::UpdateMaturity() {
       ap.mature = true;
       ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.mature) {
-      ap.mature = sigma <= tuning_.maturity_sigma_m &&
-                  inlier_share >= tuning_.maturity_min_inlier_share &&
+      const double max_sigma = any_ambiguous && tuning_.maturity_sigma_ambiguous_m > 0.0
+                                   ? tuning_.maturity_sigma_ambiguous_m
+                                   : tuning_.maturity_sigma_m;
+      ap.mature = sigma <= max_sigma && inlier_share >= tuning_.maturity_min_inlier_share &&
                   static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
                   keyframes_.back().t_ns - ap.initialized_ns >=
-                      static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s);
+                      static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s) &&
+                  (!any_ambiguous || AmbiguityDecided(ap));
       if (ap.mature) ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.map_prior && total >= tuning_.maturity_min_observations &&
                inlier_share < tuning_.demote_below_inlier_share) {

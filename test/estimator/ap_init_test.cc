@@ -175,5 +175,48 @@ TEST(ApInit, TriangulationRefusesAGhostAmongTheRayOrigins) {
   EXPECT_FALSE(TriangulateRays(rays, o).has_value());
 }
 
+// A linear array's ray (ambiguous: θ or π − θ in the array frame) from
+// `origin` with the array's +x at world yaw `array_yaw`, towards `ap`.
+Ray2 LinearArrayRay(const Eigen::Vector2d& origin, double array_yaw, const Eigen::Vector2d& ap,
+                    int i) {
+  const Eigen::Vector2d d = ap - origin;
+  const double z = std::asin(std::sin(std::atan2(d.y(), d.x()) - array_yaw)) +
+                   0.01 * ((i * 7) % 5 - 2);  // front-folded report, a little noise
+  Ray2 r;
+  r.origin = origin;
+  r.azimuth_rad = WrapAngle(array_yaw + z);
+  r.mirror_azimuth_rad = WrapAngle(array_yaw + M_PI - z);
+  r.array_yaw_rad = array_yaw;
+  r.ambiguous = true;
+  r.t_ns = static_cast<int64_t>(i * 5e8);
+  return r;
+}
+
+TEST(ApInit, AmbiguousRaysAreTriangulatedOnlyOnceTheMirrorImageIsRejected) {
+  // Driving straight along the linear array's axis, the AP's mirror image
+  // about the path explains every ray as well as the AP: undecided, refused.
+  // After a 90° turn the mirror images of the two legs disagree and the AP
+  // wins.
+  const Eigen::Vector2d ap(5.0, 4.0);
+  std::vector<Ray2> rays;
+  int i = 0;
+  for (double x = 0.0; x <= 10.0; x += 0.25)
+    rays.push_back(LinearArrayRay({x, 0.0}, M_PI / 2, ap, i++));
+  TriangulationOptions o;
+  EXPECT_FALSE(TriangulateRays(rays, o).has_value());
+  o.alternative_distance_m = 0.0;  // without the test the mirror may win
+  const std::optional<TriangulationResult> any = TriangulateRays(rays, o);
+  ASSERT_TRUE(any.has_value());
+  EXPECT_NEAR(std::abs(any->position.y()), 4.0, 0.3);
+  EXPECT_LT(BestAlternativeScore(rays, ap, TriangulationOptions()) - ScoreRays(rays, ap, o), 1.0);
+
+  for (double y = 0.0; y <= 8.0; y += 0.25)
+    rays.push_back(LinearArrayRay({10.0, y}, M_PI, ap, i++));
+  const std::optional<TriangulationResult> res = TriangulateRays(rays, TriangulationOptions());
+  ASSERT_TRUE(res.has_value());
+  EXPECT_LT((res->position - ap).norm(), 0.3);
+  EXPECT_GE(res->alternative_score - res->score, TriangulationOptions().ambiguous_min_margin);
+}
+
 }  // namespace
 }  // namespace viwid::est

@@ -20,12 +20,11 @@
 // successive bearings and the per-AP bias).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace viwid::est {
 
@@ -104,7 +103,8 @@ struct TriangulationResult {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
   int inliers = 0;
-  double spread_rad = 0.0;  double score = 0.0;                                               // MSAC cost
+  double spread_rad = 0.0;
+  double score = 0.0;                                                  // MSAC cost
   double alternative_score = std::numeric_limits<double>::infinity();  // ambiguous rays
 };
 

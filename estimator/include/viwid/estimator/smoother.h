@@ -153,6 +153,8 @@ class Smoother {
   double EndfireFactor(double azimuth_rad, bool ambiguous) const;
   Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
+  // Linear arrays: no other point explains the AP's rays nearly as well.
+  bool AmbiguityDecided(const ApTrack& ap) const;
   // The parameter block of a key (CHECKs that it exists) and the prior's blocks.
   BlockRef RefFor(const BlockKey& key);
   std::vector<BlockRef> PriorBlocks();

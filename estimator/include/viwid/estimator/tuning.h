@@ -21,6 +21,14 @@ struct EstimatorTuning {
   double maturity_min_age_s = 10.0;        // and this long after initialization
   double maturity_min_inlier_share = 0.7;  // of its rays within 2σ of the estimate
   double demote_below_inlier_share = 0.4;  // a mature AP is demoted below this
+  // APs seen with ambiguous (linear-array) bearings: the σ bound instead of
+  // maturity_sigma_m (0 = the same), and maturity only once no other point
+  // explains the rays nearly as well (TriangulationOptions::
+  // ambiguous_min_margin). Fewer of a linear array's rays are informative,
+  // so the σ bound is looser; the margin keeps ghosts out. Measured over
+  // seeds 1–4 (docs/estimator.md): 0.5 → 0.7 m takes the online median from
+  // 0.43 to 0.38 m.
+  double maturity_sigma_ambiguous_m = 0.7;
   // Ambiguous (linear-array) rays whose σ the end-fire factor (below) would
   // multiply by more than this, by the report or by the estimate, are left
   // out of the maturity/demotion counts: their huge σ makes them "agree"
