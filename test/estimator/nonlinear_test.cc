@@ -152,10 +152,12 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 }
 
 // The full requirement (unknown APs, mapped with the linear array) is NOT met
-// yet: measured 0.64 m vs 0.28 m median on this run (docs/estimator.md,
-// "Known gaps"). AP mapping from linear arrays (end-fire garbage pulled
-// towards broadside, the ambiguity letting an immature estimate settle in a
-// wrong basin) is the open problem. Run with --gtest_also_run_disabled_tests.
+// on this run yet: measured 0.53 m vs 0.25 m median (docs/estimator.md,
+// "Known gaps"; over eight full-length seeds the medians are 0.37 vs 0.35 m).
+// No AP is in a wrong basin any more (the ambiguity must be decided before
+// initialization and maturity); what is left is late mapping (the APs beside
+// the path are at end-fire) and the heading the map takes from the odometry
+// then. Run with --gtest_also_run_disabled_tests.
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
   const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
