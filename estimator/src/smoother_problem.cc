@@ -11,6 +11,7 @@
 
 #include "viwid/estimator/bearing_thinning.h"
 #include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
@@ -134,6 +135,25 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = WorldTArray(kf, *b);
         if ((Eigen::Vector2d(ap.x[0], ap.x[1]) - wa.translation().head<2>()).norm() < 0.2) continue;
+        if (b->ambiguous && !ap.mature && tuning_.immature_ambiguous_rays_hold_pose) {
+          // An immature AP seen by a linear array may sit in a wrong basin
+          // (a mirror image, a ghost of end-fire garbage): its bearings
+          // place the AP from the poses but do not move the poses — a ray
+          // from the pose's current estimate, on the AP alone.
+          FixedRay ray;
+          ray.t_ns = b->t_ns;
+          ray.world_T_array = wa;
+          ray.azimuth_rad = b->azimuth_rad;
+          ray.sigma_rad = BearingSigma(*b, wa, ap);
+          ray.ambiguous = true;
+          if (with_bias) {
+            problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_.get(), ap.x.data(),
+                                      &ap.bias);
+          } else {
+            problem->AddResidualBlock(FixedRayFactor::Create(ray), loss_.get(), ap.x.data());
+          }
+          continue;
+        }
         BearingConstants c{b->k_T_array, b->azimuth_rad, BearingSigma(*b, wa, ap), b->ambiguous};
         if (with_bias) {
           problem->AddResidualBlock(BearingFactor::CreateWithBias(c), loss_.get(), kf.x.data(),
@@ -211,6 +231,19 @@ void Smoother::Solve(int max_iterations) {
   ap_cov_valid_ = false;
 }
 
+bool Smoother::AmbiguityDecided(const ApTrack& ap) const {
+  // The estimate must explain its rays decisively better than any other
+  // point (a mirror image, a ghost of end-fire garbage): the same margin as
+  // the triangulation that placed it, on the rays available now.
+  const std::vector<Ray2> rays = CollectRays(ap);
+  TriangulationOptions topt = tuning_.triangulation;
+  topt.sigma_rad = options_.bearing_sigma_rad;
+  topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
+  const Eigen::Vector2d xy(ap.x[0], ap.x[1]);
+  return BestAlternativeScore(rays, xy, topt) - ScoreRays(rays, xy, topt) >=
+         topt.ambiguous_min_margin;
+}
+
 void Smoother::UpdateMaturity() {
   // Per AP: its rays (fixed ones and the window's representatives) at the
   // current estimate. The inliers (|r| ≤ 2σ) give the horizontal information
@@ -224,8 +257,18 @@ void Smoother::UpdateMaturity() {
     std::vector<Eigen::Vector2d> origins;
     std::vector<double> sigmas;
     int total = 0;
+    bool any_ambiguous = false;
     auto consider = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, double sigma) {
+      // A linear array's ray near end-fire (by its report or by the
+      // estimate) carries no information and, with its inflated σ, would
+      // agree with any estimate: it neither supports nor contradicts one.
+      if (ambiguous && tuning_.maturity_max_endfire_factor > 0.0 &&
+          std::max(EndfireFactor(z, true), EndfireFactor(PredictBearing(wa, x), true)) >
+              tuning_.maturity_max_endfire_factor) {
+        return;
+      }
       ++total;
+      any_ambiguous = any_ambiguous || ambiguous;
       const double r = BearingResidual(wa, x, z - ap.bias, ambiguous);
       if (std::abs(r) > 2.0 * sigma) return;
       origins.push_back(wa.translation().head<2>());
@@ -275,11 +318,14 @@ void Smoother::UpdateMaturity() {
       ap.mature = true;
       ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.mature) {
-      ap.mature = sigma <= tuning_.maturity_sigma_m &&
-                  inlier_share >= tuning_.maturity_min_inlier_share &&
+      const double max_sigma = any_ambiguous && tuning_.maturity_sigma_ambiguous_m > 0.0
+                                   ? tuning_.maturity_sigma_ambiguous_m
+                                   : tuning_.maturity_sigma_m;
+      ap.mature = sigma <= max_sigma && inlier_share >= tuning_.maturity_min_inlier_share &&
                   static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
                   keyframes_.back().t_ns - ap.initialized_ns >=
-                      static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s);
+                      static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s) &&
+                  (!any_ambiguous || AmbiguityDecided(ap));
       if (ap.mature) ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);
     } else if (!ap.map_prior && total >= tuning_.maturity_min_observations &&
                inlier_share < tuning_.demote_below_inlier_share) {
