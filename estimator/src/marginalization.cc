@@ -79,9 +79,17 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
     for (const BlockRef& b : f.blocks) {
       const bool is_marg =
           std::find(marginalize.begin(), marginalize.end(), b.key) != marginalize.end();
-      (is_marg ? marg_refs : kept_refs).emplace(b.key, b);
+      auto [it, inserted] = (is_marg ? marg_refs : kept_refs).emplace(b.key, b);
+      if (!inserted && it->second.linearization == nullptr)
+        it->second.linearization = b.linearization;
     }
   }
+  // Each block's linearization point, one per block for all its factors.
+  auto lin_point = [&](const BlockKey& key) -> const double* {
+    auto it = marg_refs.find(key);
+    const BlockRef& ref = it != marg_refs.end() ? it->second : kept_refs.at(key);
+    return ref.linearization != nullptr ? ref.linearization : ref.values;
+  };
   std::map<BlockKey, int> offset;
   int n = 0;
   for (const BlockKey& k : marginalize) {
@@ -103,11 +111,14 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
   for (const LinearizedFactor& f : factors) {
     const int nr = f.cost->num_residuals();
     const size_t nb = f.blocks.size();
-    std::vector<const double*> params(nb);
+    std::vector<const double*> params(nb), current(nb);
     std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(nb);
     std::vector<double*> jac_ptr(nb);
+    bool moved = false;
     for (size_t i = 0; i < nb; ++i) {
-      params[i] = f.blocks[i].values;
+      params[i] = lin_point(f.blocks[i].key);
+      current[i] = f.blocks[i].values;
+      moved = moved || params[i] != current[i];
       jac[i].resize(nr, f.blocks[i].ambient);
       jac_ptr[i] = jac[i].data();
     }
@@ -115,10 +126,11 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
     if (!f.cost->Evaluate(params.data(), r.data(), jac_ptr.data()) || !r.allFinite()) {
       return result;  // ok = false
     }
+    if (moved && !f.cost->Evaluate(current.data(), r.data(), nullptr)) return result;
     double w = 1.0;
     if (f.loss != nullptr) {
       double rho[3];
-      f.loss->Evaluate(r.squaredNorm(), rho);
+      f.loss->Evaluate(r.squaredNorm(), rho);  // the robust weight of the current residual
       w = std::sqrt(std::max(rho[1], 0.0));
     }
     result.factor_weights.push_back(w);
@@ -129,13 +141,19 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
       const int off = offset.at(b.key);
       if (b.type == BlockType::kPose) {
         Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
-        pose_manifold->PlusJacobian(b.values, P.data());
+        pose_manifold->PlusJacobian(params[i], P.data());
         J.block(0, off, nr, 6) += jac[i] * P;
+        // The current residual carried to the linearization point.
+        if (params[i] != current[i]) r -= J.block(0, off, nr, 6) * PoseMinus(current[i], params[i]);
       } else {
         J.block(0, off, nr, b.ambient) += jac[i];
+        if (params[i] != current[i]) {
+          r -= jac[i] * (Eigen::Map<const Eigen::VectorXd>(current[i], b.ambient) -
+                         Eigen::Map<const Eigen::VectorXd>(params[i], b.ambient));
+        }
       }
     }
-    if (!J.allFinite()) return result;
+    if (!J.allFinite() || !r.allFinite()) return result;
     J *= w;
     r *= w;
     H.noalias() += J.transpose() * J;
@@ -167,7 +185,8 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
     p.keys.push_back(key);
     p.types.push_back(ref.type);
     p.ambient.push_back(ref.ambient);
-    p.linearization_point.emplace_back(ref.values, ref.values + ref.ambient);
+    const double* x = lin_point(key);
+    p.linearization_point.emplace_back(x, x + ref.ambient);
   }
   InformationSquareRoot(Hk, gk, options, &p.A, &p.r0, &result.dropped_dimensions);
   result.ok = p.A.allFinite() && p.r0.allFinite();

@@ -45,7 +45,13 @@ BlockRef Smoother::RefFor(const BlockKey& key) {
 std::vector<BlockRef> Smoother::PriorBlocks() {
   std::vector<BlockRef> blocks;
   blocks.reserve(prior_.keys.size());
-  for (const BlockKey& key : prior_.keys) blocks.push_back(RefFor(key));
+  for (size_t i = 0; i < prior_.keys.size(); ++i) {
+    blocks.push_back(RefFor(prior_.keys[i]));
+    // First-estimate Jacobians: every factor on a block already in the prior
+    // is linearized where the prior was (docs/estimator.md, Marginalization).
+    if (tuning_.first_estimate_jacobians)
+      blocks.back().linearization = prior_.linearization_point[i].data();
+  }
   return blocks;
 }
 

@@ -390,5 +390,97 @@ TEST(Marginalization, PriorHasExactlyTheGaugeNullSpaceWithoutAnchorAndFullRankWi
   }
 }
 
+// First-estimate Jacobians (BlockRef::linearization): the factors are
+// linearized at the given points, not at the current values; the prior's x̄
+// is that point, its null space the gauge there, and the current residual is
+// carried to it — for linear factors exactly the prior linearized there.
+TEST(Marginalization, FirstEstimateJacobiansLinearizeAtTheGivenPointWithTheCurrentResidual) {
+  {
+    // Linear chain x0 - x1 - x2 with a prior on x0: carrying the residual is exact.
+    std::vector<std::array<double, 2>> cur = {{{0.3, -0.2}}, {{1.4, 0.1}}, {{2.2, 0.5}}};
+    std::vector<std::array<double, 2>> lin = {{{0.0, 0.0}}, {{1.0, 0.0}}, {{2.0, 0.0}}};
+    Relative2 f01(Eigen::Vector2d(1.1, 0.05), 0.1), f12(Eigen::Vector2d(0.9, -0.1), 0.2);
+    ceres::NormalPrior p0(Eigen::Matrix2d::Identity() * 3.0, Eigen::Vector2d(0.1, 0.2));
+    auto refs = [&](std::vector<std::array<double, 2>>& values, bool fej) {
+      std::vector<BlockRef> r;
+      for (int i = 0; i < 3; ++i) {
+        r.push_back({{BlockKind::kAp, i},
+                     BlockType::kEuclidean,
+                     2,
+                     values[i].data(),
+                     fej ? lin[i].data() : nullptr});
+      }
+      return r;
+    };
+    auto marginalize = [&](std::vector<std::array<double, 2>>& values, bool fej) {
+      const std::vector<BlockRef> r = refs(values, fej);
+      return Marginalize(
+          {{&p0, nullptr, {r[0]}}, {&f01, nullptr, {r[0], r[1]}}, {&f12, nullptr, {r[1], r[2]}}},
+          {BlockKey{BlockKind::kAp, 0}});
+    };
+    MarginalizationResult fej = marginalize(cur, true);
+    MarginalizationResult at_lin = marginalize(lin, false);
+    ASSERT_TRUE(fej.ok && at_lin.ok);
+    EXPECT_LT((fej.prior.A - at_lin.prior.A).norm(), 1e-12);
+    EXPECT_LT((fej.prior.r0 - at_lin.prior.r0).norm(), 1e-12);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(fej.prior.linearization_point[i][0], lin[i + 1][0]);
+      EXPECT_EQ(fej.prior.linearization_point[i][1], lin[i + 1][1]);
+    }
+  }
+  {
+    // Poses and bearings without an anchor: the Jacobians are those at the
+    // first estimates, so the null space is the gauge at those points even
+    // though the current values moved.
+    SmallProblem sp(5, 3, /*anchor=*/false, /*height_priors=*/false, 5);
+    const std::vector<PoseBlock> first_poses = sp.poses;
+    const std::vector<std::array<double, 3>> first_aps = sp.aps;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (auto& p : sp.poses) {
+      for (int k = 0; k < 3; ++k) p[k] += 0.2 * n(rng);
+      Eigen::Map<Eigen::Quaterniond> q(p.data() + 3);
+      q = (Eigen::AngleAxisd(0.1 * n(rng), Eigen::Vector3d::UnitZ()) * q).normalized();
+    }
+    for (auto& a : sp.aps) {
+      for (int k = 0; k < 2; ++k) a[k] += 0.3 * n(rng);
+    }
+    auto first = [&](const BlockKey& k) -> const double* {
+      return k.kind == BlockKind::kPose ? first_poses[k.id].data() : first_aps[k.id].data();
+    };
+    std::vector<LinearizedFactor> lin;
+    for (const auto& f : sp.factors) {
+      std::vector<BlockRef> refs;
+      for (const BlockKey& k : f.blocks) {
+        refs.push_back(sp.Ref(k));
+        refs.back().linearization = first(k);
+      }
+      lin.push_back({f.cost.get(), nullptr, refs});
+    }
+    MarginalizationResult res = Marginalize(lin, {BlockKey{BlockKind::kPose, 0}});
+    ASSERT_TRUE(res.ok);
+    EXPECT_EQ(res.dropped_dimensions, 6);
+    for (size_t i = 0; i < res.prior.keys.size(); ++i) {
+      const double* x = first(res.prior.keys[i]);
+      for (int d = 0; d < res.prior.ambient[i]; ++d)
+        EXPECT_EQ(res.prior.linearization_point[i][d], x[d]);
+    }
+    const Eigen::MatrixXd G = GaugeDirections(res.prior);
+    EXPECT_LT((res.prior.A * G).norm(), 1e-6 * res.prior.A.norm());
+    // ...which is not what linearizing at the current values gives.
+    std::vector<LinearizedFactor> plain;
+    for (const auto& f : sp.factors) {
+      std::vector<BlockRef> refs;
+      for (const BlockKey& k : f.blocks) refs.push_back(sp.Ref(k));
+      plain.push_back({f.cost.get(), nullptr, refs});
+    }
+    MarginalizationResult now = Marginalize(plain, {BlockKey{BlockKind::kPose, 0}});
+    ASSERT_TRUE(now.ok);
+    EXPECT_GT(
+        (now.prior.A.transpose() * now.prior.A - res.prior.A.transpose() * res.prior.A).norm(),
+        1e-3 * (res.prior.A.transpose() * res.prior.A).norm());
+  }
+}
+
 }  // namespace
 }  // namespace viwid::est

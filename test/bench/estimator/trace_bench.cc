@@ -11,16 +11,25 @@
 //
 //   viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]
 //       [--seed N] [--duration S] [--config NAME] [--set key=value,...]
-//       [--step S] [--out FILE.csv]
+//       [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]
+//
+// Also per row: the estimated position (est_x, est_y), the true AP
+// positions, and two diagnostics of the marginalization prior (what
+// test/bench/estimator/trace_frame.py reads): the σ of a global rotation
+// about z with the relative structure held, and the prior's pull on the
+// heading from the current state (docs/estimator.md, "Long runs").
+// --yaw_rate_bias overrides the simulated VIO's constant yaw drift rate.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bench_config.h"
 #include "sim_runner.h"
+#include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/smoother.h"
 
 namespace {
@@ -42,11 +51,61 @@ int StateCode(const est::ApTrack& a) {
   return -1;
 }
 
+
+// The marginalization prior against the global rotation about world z (the
+// gauge direction of every bearing and odometry factor): the σ of the
+// rotation with the relative structure held (gauge subspace rotation, x, y;
+// it stays constant unless information on the gauge is gained or lost), and
+// the rotation the prior alone would apply from the current state (its
+// conditional minimum along that subspace).
+struct GaugeDiagnostics {
+  double rotation_sigma_deg = NAN;
+  double pull_deg = NAN;
+};
+
+GaugeDiagnostics PriorGauge(const est::Smoother& s) {
+  GaugeDiagnostics out;
+  const est::MarginalPrior& pr = s.prior();
+  const int n = pr.tangent_dim();
+  if (n == 0 || pr.A.rows() == 0) return out;
+  // Generators at the linearization points: δt = ω ẑ×t + v, δφ = ω/2 ẑ (left,
+  // half angle) on poses, δx = ω ẑ×x + v on APs, nothing on biases.
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, 3);
+  std::vector<const double*> params;
+  for (size_t b = 0; b < pr.keys.size(); ++b) {
+    const int o = pr.TangentOffset(b);
+    const std::vector<double>& xb = pr.linearization_point[b];
+    const est::BlockKey& key = pr.keys[b];
+    if (key.kind == est::BlockKind::kPose || key.kind == est::BlockKind::kAp) {
+      G(o, 0) = -xb[1];
+      G(o + 1, 0) = xb[0];
+      G(o, 1) = G(o + 1, 2) = 1.0;
+      if (key.kind == est::BlockKind::kPose) G(o + 5, 0) = 0.5;
+    }
+    if (key.kind == est::BlockKind::kPose) {
+      for (const est::Keyframe& kf : s.keyframes())
+        if (kf.id == key.id) params.push_back(kf.x.data());
+    } else if (key.kind == est::BlockKind::kAp) {
+      params.push_back(s.aps()[key.id].x.data());
+    } else {
+      params.push_back(&s.aps()[key.id].bias);
+    }
+  }
+  const Eigen::Matrix3d Hg = G.transpose() * pr.Information() * G;
+  out.rotation_sigma_deg = std::sqrt(Hg.inverse()(0, 0)) * 180.0 / M_PI;
+  std::unique_ptr<ceres::CostFunction> cost(est::MarginalPriorFactor::Create(pr));
+  Eigen::VectorXd r(pr.A.rows());
+  if (cost && params.size() == pr.keys.size() && cost->Evaluate(params.data(), r.data(), nullptr)) {
+    const Eigen::Vector3d d = -Hg.inverse() * (G.transpose() * pr.A.transpose() * r);
+    out.pull_deg = d[0] * 180.0 / M_PI;
+  }
+  return out;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv";
-  double duration = 1380.0, step = 1.0;
+  double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0;
   uint64_t seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
@@ -58,6 +117,7 @@ int main(int argc, char** argv) {
     else if (k == "--set") overrides = v;
     else if (k == "--step") step = std::atof(v.c_str());
     else if (k == "--out") out = v;
+    else if (k == "--yaw_rate_bias") yaw_rate_bias = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\noverride keys:\n%s", k.c_str(),
                    est::bench::OverrideKeys().c_str());
@@ -67,18 +127,26 @@ int main(int argc, char** argv) {
   sim::ScenarioConfig sc = sim::OfficeScenario(
       odometry == "wheel" ? sim::OdometryKind::kWheelLike : sim::OdometryKind::kVioLike, duration, seed);
   if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
+  if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
   const sim::SimulatedRun run = sim::Simulate(sc);
   est::bench::Config c = est::bench::MakeConfig(config, run);
   est::bench::ApplyOverrides(overrides, &c);
   est::Estimator e(c.options, c.tuning);
 
-  std::ofstream f(out);
-  f << "t,x,y,err,odo_err,yaw_err,odo_yaw_err";
   for (size_t i = 0; i < run.aps.size(); ++i) {
-    for (const char* col : {"state", "err", "dx", "dy", "bias", "true_bias", "sigma", "rays", "reps", "bad"}) {
+    std::fprintf(stderr, "AP%zu true %.3f %.3f %.3f bias %.2f deg\n", i, run.aps[i].position.x(),
+                 run.aps[i].position.y(), run.aps[i].position.z(),
+                 run.aps[i].bias_rad * 180.0 / M_PI);
+  }
+  std::ofstream f(out);
+  f << "t,x,y,err,odo_err,yaw_err,odo_yaw_err,est_x,est_y";
+  for (size_t i = 0; i < run.aps.size(); ++i) {
+    for (const char* col : {"state", "err", "dx", "dy", "bias", "true_bias", "sigma", "rays",
+                            "reps", "bad", "true_x", "true_y"}) {
       f << ",ap" << i << "_" << col;
     }
   }
+  f << ",prior_rot_cond_deg,prior_rot_pull_deg";
   f << "\n";
   const int64_t t0 = run.odometry.front().t_ns;
   double next = 0.0;
@@ -99,9 +167,10 @@ int main(int argc, char** argv) {
     }
     if (t < next) return;
     next += step;
-    f << t << "," << truth.translation().x() << "," << truth.translation().y() << "," << err.back() << ","
-      << odo.back() << "," << YawError(truth, p.map_T_body) << ","
-      << YawError(truth, run.odometry[k].odom_T_body);
+    f << t << "," << truth.translation().x() << "," << truth.translation().y() << "," << err.back()
+      << "," << odo.back() << "," << YawError(truth, p.map_T_body) << ","
+      << YawError(truth, run.odometry[k].odom_T_body) << "," << p.map_T_body.translation().x()
+      << "," << p.map_T_body.translation().y();
     std::vector<int> reps(run.aps.size(), 0);
     const est::Smoother& s = e.smoother();
     for (const est::Keyframe& kf : s.keyframes()) {
@@ -124,15 +193,17 @@ int main(int argc, char** argv) {
       const double bad_share = total[i] > 0 ? static_cast<double>(bad[i]) / total[i] : 0.0;
       bad[i] = total[i] = 0;
       if (a == nullptr) {
-        f << ",-1,nan,nan,nan,nan," << run.aps[i].bias_rad * 180.0 / M_PI << ",nan,0,0," << bad_share;
+        f << ",-1,nan,nan,nan,nan," << run.aps[i].bias_rad * 180.0 / M_PI << ",nan,0,0,"
+          << bad_share << "," << run.aps[i].position.x() << "," << run.aps[i].position.y();
         continue;
       }
       const Eigen::Vector2d xy(a->x[0], a->x[1]);
       const Eigen::Vector2d d = xy - run.aps[i].position.head<2>();
       const int state = StateCode(*a);
-      f << "," << state << "," << d.norm() << "," << d.x() << "," << d.y() << "," << a->bias * 180.0 / M_PI
-        << "," << run.aps[i].bias_rad * 180.0 / M_PI << "," << a->ray_sigma_m << "," << a->fixed_rays.size()
-        << "," << reps[i] << "," << bad_share;
+      f << "," << state << "," << d.norm() << "," << d.x() << "," << d.y() << ","
+        << a->bias * 180.0 / M_PI << "," << run.aps[i].bias_rad * 180.0 / M_PI << ","
+        << a->ray_sigma_m << "," << a->fixed_rays.size() << "," << reps[i] << "," << bad_share
+        << "," << run.aps[i].position.x() << "," << run.aps[i].position.y();
       if (state != last_state[i]) {
         std::fprintf(stderr, "t=%7.1f AP%zu state %d -> %d, error %.2f m, sigma %.2f m\n", t, i, last_state[i],
                      state, d.norm(), a->ray_sigma_m);
@@ -143,6 +214,8 @@ int main(int argc, char** argv) {
       last_state[i] = state;
       last_xy[i] = xy;
     }
+    const GaugeDiagnostics g = PriorGauge(s);
+    f << "," << g.rotation_sigma_deg << "," << g.pull_deg;
     f << "\n";
   });
   const est::EstimatorStats st = e.Stats();

@@ -41,12 +41,17 @@ struct BlockKey {
 };
 
 // A parameter block as the marginalization sees it: where its current value
-// lives (the linearization point) and its manifold.
+// lives and its manifold. `linearization` (optional): the point at which the
+// Jacobians are evaluated instead of the current value (first-estimate
+// Jacobians); the residual is still the current one, carried to that point
+// (r(x̂) − J·Minus(x̂, x̄)), and the prior's x̄ for the block is that point.
+// A block takes the first non-null linearization among the factors' refs.
 struct BlockRef {
   BlockKey key;
   BlockType type = BlockType::kEuclidean;
-  int ambient = 0;            // 7 for a pose, n for R^n
-  double* values = nullptr;   // not owned; read only
+  int ambient = 0;                        // 7 for a pose, n for R^n
+  double* values = nullptr;               // not owned; read only
+  const double* linearization = nullptr;  // not owned; null: at `values`
   int tangent() const { return type == BlockType::kPose ? 6 : ambient; }
 };
 

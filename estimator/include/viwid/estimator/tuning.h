@@ -21,6 +21,15 @@ struct EstimatorTuning {
   double maturity_min_age_s = 10.0;        // and this long after initialization
   double maturity_min_inlier_share = 0.7;  // of its rays within 2σ of the estimate
   double demote_below_inlier_share = 0.4;  // a mature AP is demoted below this
+  // Marginalization with first-estimate Jacobians (FEJ): a block already in
+  // the prior keeps the prior's linearization point and every factor later
+  // marginalized onto it is linearized there (its current residual carried to
+  // that point), so the prior's information on the global rotation stays
+  // exactly constant. Off: measured on the 3-hour office run
+  // (viwid_bench_estimator_trace, docs/estimator.md "Long runs") it does not
+  // stop the map's slow rotation and the stale AP linearization points cost
+  // accuracy (whole-run median 0.36 -> 0.48 m). Kept as a diagnostic.
+  bool first_estimate_jacobians = false;
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
