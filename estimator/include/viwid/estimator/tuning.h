@@ -39,6 +39,15 @@ struct EstimatorTuning {
   // move the pose, so an AP still in a wrong basin does not turn the
   // trajectory towards it.
   bool immature_ambiguous_rays_hold_pose = true;
+  // Marginalization with first-estimate Jacobians (FEJ): a block already in
+  // the prior keeps the prior's linearization point and every factor later
+  // marginalized onto it is linearized there (its current residual carried to
+  // that point), so the prior's information on the global rotation stays
+  // exactly constant. Off: measured on the 3-hour office run
+  // (viwid_bench_estimator_trace, docs/estimator.md "Long runs") it does not
+  // stop the map's slow rotation and the stale AP linearization points cost
+  // accuracy (whole-run median 0.36 -> 0.48 m). Kept as a diagnostic.
+  bool first_estimate_jacobians = false;
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
