@@ -31,6 +31,10 @@ if(VIWID_SANITIZE)
   add_compile_options(-fsanitize=${VIWID_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${VIWID_SANITIZE})
+  # Lets the few long-running tests shorten themselves under a sanitizer (the
+  # code paths are what a sanitizer checks; the full-length runs are in the
+  # normal suite). Each use says what it shortens.
+  add_compile_definitions(VIWID_SANITIZED=1)
   message(STATUS "viwid: sanitizers ${VIWID_SANITIZE}")
 endif()
 

@@ -22,7 +22,14 @@ TEST(BoundedMemory, HundredThousandKeyframesKeepTheProblemSizeConstant) {
   tu.maturity_min_age_s = 1.0;
   Estimator est(o, tu);
   const std::vector<Eigen::Vector3d> aps = {{0.0, 2.0, 2.5}, {1.0, -6.0, 2.5}};
+#ifdef VIWID_SANITIZED
+  // Under ASan (about 10x slower: ~500 s for 10^5 keyframes, the longest
+  // test there) 10^4 keyframes: the same bookkeeping, 5000 keyframes past
+  // warm-up, checked for memory errors; the normal suite runs the full 10^5.
+  const int kKeyframes = 10000;
+#else
   const int kKeyframes = 100000;
+#endif
   const int kWarmUp = 5000;
   EstimatorStats at_warm_up;
   size_t fixed_rays_at_warm_up = 0;
