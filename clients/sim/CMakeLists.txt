@@ -26,7 +26,8 @@ if(TARGET viwid_channel_sim)
   add_library(viwid_sim_csi src/csi_stream.cc)
   target_link_libraries(viwid_sim_csi PUBLIC viwid_sim viwid_channel_sim PRIVATE viwid_warnings)
   # CSI generation rate and what the frontend makes of it (docs/simulator.md);
-  # a benchmark, so not in builds without them (the sanitizer builds).
+  # a benchmark, so only with VIWID_BUILD_BENCHMARKS (the sanitizer builds of
+  # deploy/test-reliability.sh turn that off).
   if(VIWID_BUILD_BENCHMARKS)
     add_executable(viwid_sim_csi_bench tools/sim_csi_bench_main.cc)
     target_link_libraries(viwid_sim_csi_bench PRIVATE viwid_sim_csi viwid_csi viwid_warnings)

@@ -177,14 +177,10 @@ std::optional<Eigen::Vector2d> Refine(const std::vector<Ray2>& rays, Eigen::Vect
   return p;
 }
 
-}  // namespace
-
-namespace {
-
 double AlternativeScore(const std::vector<Ray2>& rays, const std::vector<Candidate>& candidates,
                         const Eigen::Vector2d& point, const TriangulationOptions& o) {
   double best = std::numeric_limits<double>::infinity();
-  if (o.alternative_distance_m <= 0.0) return best;
+  if (o.alternative_distance_m <= 0.0) return best;  // the check is off
   std::vector<Candidate> far;
   for (const Candidate& c : candidates) {
     if ((c.point - point).norm() >= o.alternative_distance_m) far.push_back(c);
@@ -205,8 +201,7 @@ double AlternativeScore(const std::vector<Ray2>& rays, const std::vector<Candida
 
 double BestAlternativeScore(const std::vector<Ray2>& rays, const Eigen::Vector2d& point,
                             const TriangulationOptions& o) {
-  if (rays.size() < 2 || o.alternative_distance_m <= 0.0)
-    return std::numeric_limits<double>::infinity();
+  if (rays.size() < 2) return std::numeric_limits<double>::infinity();
   return AlternativeScore(rays, RansacCandidates(rays, o), point, o);
 }
 

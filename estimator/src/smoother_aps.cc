@@ -41,6 +41,13 @@ void Smoother::InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior
   ap_cov_valid_ = false;
 }
 
+TriangulationOptions Smoother::TriangulationOptionsFor(const ApTrack& ap) const {
+  TriangulationOptions topt = tuning_.triangulation;
+  topt.sigma_rad = options_.bearing_sigma_rad;
+  topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);  // per AP, reproducible
+  return topt;
+}
+
 std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
   std::vector<Ray2> rays;
   auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
@@ -90,9 +97,7 @@ void Smoother::TryInitializeAps() {
     ap.last_triangulation_ns = now;
     const std::vector<Ray2> rays = CollectRays(ap);
     if (static_cast<int>(rays.size()) < tuning_.triangulation.min_rays) continue;
-    TriangulationOptions topt = tuning_.triangulation;
-    topt.sigma_rad = options_.bearing_sigma_rad;
-    topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
+    const TriangulationOptions topt = TriangulationOptionsFor(ap);
     const std::optional<TriangulationResult> res = TriangulateRays(rays, topt);
     if (!res) {
       // The rays no longer support the candidate: it was a ghost.

@@ -236,9 +236,10 @@ bool Smoother::AmbiguityDecided(const ApTrack& ap) const {
   // point (a mirror image, a ghost of end-fire garbage): the same margin as
   // the triangulation that placed it, on the rays available now.
   const std::vector<Ray2> rays = CollectRays(ap);
-  TriangulationOptions topt = tuning_.triangulation;
-  topt.sigma_rad = options_.bearing_sigma_rad;
-  topt.seed = tuning_.triangulation.seed + static_cast<uint64_t>(ap.index);
+  // Too few usable rays (the maturity counts may take more than the
+  // triangulation's rays) decide nothing.
+  if (static_cast<int>(rays.size()) < tuning_.maturity_min_observations) return false;
+  const TriangulationOptions topt = TriangulationOptionsFor(ap);
   const Eigen::Vector2d xy(ap.x[0], ap.x[1]);
   return BestAlternativeScore(rays, xy, topt) - ScoreRays(rays, xy, topt) >=
          topt.ambiguous_min_margin;

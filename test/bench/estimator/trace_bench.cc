@@ -18,7 +18,7 @@
 // test/bench/estimator/trace_frame.py reads): the σ of a global rotation
 // about z with the relative structure held, and the prior's pull on the
 // heading from the current state (docs/estimator.md, "Long runs").
-// --yaw_rate_bias overrides the simulated VIO's constant yaw drift rate.
+// --yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -21,7 +21,7 @@ import numpy as np
 
 
 def rigid_fit(P, Q):
-    """Q ≈ s·R·P + c; returns (angle rad, scale, residuals, centroid offset)."""
+    """Q ≈ s·R·(P − mean P) + mean Q; returns (angle rad, scale, R, centroid offset mean Q − mean P)."""
     mp, mq = P.mean(0), Q.mean(0)
     H = (P - mp).T @ (Q - mq)
     a = math.atan2(H[0, 1] - H[1, 0], H[0, 0] + H[1, 1])
@@ -66,8 +66,8 @@ def main():
             line += "- | "
         line += f"{float(last['prior_rot_cond_deg']):.2f} {float(last['prior_rot_pull_deg']):+.2f}"
         print(line)
-        firsts.append(np.median(err[m]))
-    worse = [i for i, v in enumerate(firsts) if v > 1.2 * firsts[0]]
+        firsts.append((i, np.median(err[m])))
+    worse = [i for i, v in firsts if v > 1.2 * firsts[0][1]]
     print(f"whole run: median {np.median(err):.3f} p90 {np.percentile(err, 90):.3f}; "
           f"slices with a median > 1.2x the first's: {worse}")
 

@@ -166,6 +166,9 @@ class Smoother {
   // APs (smoother_aps.cc).
   void TryInitializeAps();
   std::vector<Ray2> CollectRays(const ApTrack& ap) const;
+  // The triangulation's options for this AP (also used by AmbiguityDecided,
+  // which must judge with the same σ and margin).
+  TriangulationOptions TriangulationOptionsFor(const ApTrack& ap) const;
   // Removes an AP (and its bias) from the marginalization prior by
   // marginalizing it out (its information on the other blocks stays).
   void RemoveApFromPrior(const ApTrack& ap);

@@ -26,8 +26,8 @@ struct EstimatorTuning {
   // explains the rays nearly as well (TriangulationOptions::
   // ambiguous_min_margin). Fewer of a linear array's rays are informative,
   // so the σ bound is looser; the margin keeps ghosts out. Measured over
-  // seeds 1–4 (docs/estimator.md): 0.5 → 0.7 m takes the online median from
-  // 0.43 to 0.38 m.
+  // seeds 1–4 (docs/estimator.md): 0.5 → 0.7 m together with the decided
+  // ambiguity at maturity takes the online median from 0.43 to 0.37 m.
   double maturity_sigma_ambiguous_m = 0.7;
   // Ambiguous (linear-array) rays whose σ the end-fire factor (below) would
   // multiply by more than this, by the report or by the estimate, are left
@@ -47,6 +47,9 @@ struct EstimatorTuning {
   // (viwid_bench_estimator_trace, docs/estimator.md "Long runs") it does not
   // stop the map's slow rotation and the stale AP linearization points cost
   // accuracy (whole-run median 0.36 -> 0.48 m). Kept as a diagnostic.
+  // Limitation: an ambiguous (max-mixture) bearing may pick a different
+  // branch at the first estimate than at the current one, so its carried
+  // residual is then off; not handled (linear arrays with FEJ on).
   bool first_estimate_jacobians = false;
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
