@@ -60,8 +60,9 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
     if [[ "$ONLY" != fuzz ]]; then
       # Not run here, each for a reason that is not memory safety (all run in
       # the normal suite; docs/DEVELOPING.md, "Reliability builds"):
-      # - label deploy: the unit, strace sandbox and .deb tests check the
-      #   packaging; LeakSanitizer cannot run under strace (ptrace).
+      # - the deploy tests (unit, strace sandbox, .deb): not even built with a
+      #   sanitizer (test/CMakeLists.txt); LeakSanitizer cannot run under
+      #   strace (ptrace).
       # - clients.install_find_package: links an uninstrumented consumer
       #   against the instrumented static libraries.
       # - DaemonLoad.Flood...: bounds peak RSS at 256 MB; ASan's shadow memory
@@ -74,7 +75,7 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
       ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
-        --timeout 900 -LE 'fuzz|deploy' -E "$ASAN_SKIP"
+        --timeout 900 -LE fuzz -E "$ASAN_SKIP"
     fi
     # Two at a time: each fuzzer is one process on one core.
     step "fuzz (${FUZZ_SECONDS} s/target)" ctest --test-dir build-asan --output-on-failure \

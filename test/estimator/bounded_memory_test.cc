@@ -23,7 +23,7 @@ TEST(BoundedMemory, HundredThousandKeyframesKeepTheProblemSizeConstant) {
   Estimator est(o, tu);
   const std::vector<Eigen::Vector3d> aps = {{0.0, 2.0, 2.5}, {1.0, -6.0, 2.5}};
 #ifdef VIWID_SANITIZED
-  // Under ASan (about 10x slower: ~500 s for 10^5 keyframes, the longest
+  // Under ASan (~35x slower here: ~500 s for 10^5 keyframes, the longest
   // test there) 10^4 keyframes: the same bookkeeping, 5000 keyframes past
   // warm-up, checked for memory errors; the normal suite runs the full 10^5.
   const int kKeyframes = 10000;
