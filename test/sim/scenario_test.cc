@@ -44,6 +44,30 @@ TEST(ScenarioTest, OdometryKindDoesNotChangePathOrBearings) {
   }
 }
 
+TEST(ScenarioTest, ArrayKindChangesOnlyTheLinearArraysOwnErrors) {
+  // Square vs linear on one seed is a paired comparison: the linear array's
+  // extra draws (end-fire AR(1), mirror runs) come from their own stream, so
+  // away from end-fire (no extra error, no mirror, no fold) both report the
+  // same error — bias, AR(1) core and bad stretches are the same draws.
+  ScenarioConfig c = Short(OdometryKind::kVioLike, 1);
+  const SimulatedRun square = Simulate(c);
+  c.SetArray(ArrayKind::kLinear);
+  const SimulatedRun linear = Simulate(c);
+  ASSERT_EQ(square.bearings.size(), linear.bearings.size());
+  size_t compared = 0;
+  for (size_t i = 0; i < square.bearings.size(); ++i) {
+    const SimulatedBearing& s = square.bearings[i];
+    const SimulatedBearing& l = linear.bearings[i];
+    ASSERT_EQ(s.t_ns, l.t_ns);
+    const double folded = FoldFront(l.true_azimuth_rad);
+    if (std::abs(folded) > 60.0 * M_PI / 180.0 || std::abs(folded + s.error_rad) >= M_PI / 2)
+      continue;
+    ++compared;
+    ASSERT_NEAR(l.error_rad, s.error_rad, 1e-12) << "bearing " << i;
+  }
+  EXPECT_GT(compared, square.bearings.size() / 3);
+}
+
 TEST(ScenarioTest, FramesTimestampsAndRates) {
   ScenarioConfig c = Short(OdometryKind::kVioLike, 2);
   c.odometry.rate_hz = 100.0;

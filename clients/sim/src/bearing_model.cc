@@ -10,7 +10,12 @@ namespace viwid::sim {
 
 BearingErrorProcess::BearingErrorProcess(const BearingErrorSpec& spec, ArrayKind kind,
                                          double bias_rad, bool mirror_prone, uint64_t seed)
-    : spec_(spec), kind_(kind), bias_(bias_rad), mirror_prone_(mirror_prone), rng_(seed) {
+    : spec_(spec),
+      kind_(kind),
+      bias_(bias_rad),
+      mirror_prone_(mirror_prone),
+      rng_(seed),
+      linear_rng_(MixSeed(seed, 1)) {
   // Start the AR(1) states in their stationary distributions.
   core_ = rng_.Normal(spec_.core_sigma_rad);
   lin_z_ = rng_.Normal();
@@ -50,7 +55,7 @@ void BearingErrorProcess::AdvanceState(double t_s, double factor) {
   }
   if (kind_ == ArrayKind::kLinear) {
     const double r = std::clamp(spec_.linear_degrade_rho, 0.0, 1.0);
-    lin_z_ = r * lin_z_ + std::sqrt(1.0 - r * r) * rng_.Normal();
+    lin_z_ = r * lin_z_ + std::sqrt(1.0 - r * r) * linear_rng_.Normal();
   }
 }
 
@@ -94,8 +99,8 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
   }
   const double v = FoldFront(theta_f + e);
   if (mirror_prone_ && off > spec_.linear_mirror_start_rad) {
-    if (t_ >= mirror_end_ && rng_.Bernoulli(spec_.linear_mirror_probability)) {
-      mirror_end_ = t_ + rng_.Exponential(spec_.linear_mirror_mean_s);
+    if (t_ >= mirror_end_ && linear_rng_.Bernoulli(spec_.linear_mirror_probability)) {
+      mirror_end_ = t_ + linear_rng_.Exponential(spec_.linear_mirror_mean_s);
     }
     out.mirrored = t_ < mirror_end_;
   } else {

@@ -64,6 +64,10 @@ class BearingErrorProcess {
   double bias_;
   bool mirror_prone_;
   Rng rng_;
+  // The linear array's own draws (end-fire AR(1), mirror runs): rng_ then
+  // draws the same bias/core/bad-stretch sequence for either array kind, so
+  // square vs linear on one seed is a paired comparison.
+  Rng linear_rng_;
   bool started_ = false;
   double t_ = 0.0, dt_ = 0.0;
   double core_ = 0.0;
