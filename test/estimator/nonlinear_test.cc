@@ -152,12 +152,18 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 }
 
 // The full requirement (unknown APs, mapped with the linear array) is NOT met
-// on this run yet: measured 0.53 m vs 0.25 m median (docs/estimator.md,
-// "Known gaps"; over eight full-length seeds the medians are 0.37 vs 0.35 m).
-// No AP is in a wrong basin any more (the ambiguity must be decided before
-// initialization and maturity); what is left is late mapping (the APs beside
-// the path are at end-fire) and the heading the map takes from the odometry
-// then. Run with --gtest_also_run_disabled_tests.
+// on this run: measured 0.426 / 0.765 m online median / p90 against the
+// square array's 0.248 / 0.510 m (1.72x; the p90 is at the 1.5x bar). ~3.5 s
+// for both runs. Since the simulator's paired draws (square and linear runs
+// of a seed share bias, core and bad stretches) the comparison is a fair one;
+// before, the two runs had different noise (0.534 vs 0.248 m, and a square
+// array fed the linear run's draws scored 0.49 m itself). What is left is
+// the end-fire handling: with the bearings beyond 60° dropped by the truth
+// and the end-fire σ inflation off, the linear run scores 0.366 m; the
+// inflation from 46° discards the 46–60° bearings that place the APs beside
+// the path, AP 02:..:01 is never triangulated in 600 s (the square maps it at
+// 44 s). docs/estimator.md, "Known gaps", has the oracle runs. Run with
+//   est_nonlinear_test --gtest_also_run_disabled_tests --gtest_filter='*LinearArrayWithMirrored*'
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
   const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
