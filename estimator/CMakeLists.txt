@@ -12,6 +12,7 @@ add_library(viwid_estimator
   src/pose.cc
   src/bearing_thinning.cc
   src/ap_initializer.cc
+  src/fixed_ray_sigma.cc
   src/factors/odometry_factor.cc
   src/factors/bearing_factor.cc
   src/factors/fixed_ray_factor.cc

@@ -114,17 +114,19 @@ void Smoother::AfterKeyframe() {
   Solve();
   UpdateMaturity();
   if (!options_.batch) {
-    auto too_long = [&]() {
-      if (keyframes_.size() <= 2) return false;
-      const double span = 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_.front().t_ns);
-      return span > options_.window_s ||
-             (options_.max_keyframes > 0 && keyframes_.size() > options_.max_keyframes);
-    };
-    while (too_long()) MarginalizeOldest();
+    ComputeLeavingPoseCovariances();
+    while (WindowTooLong(0)) MarginalizeOldest();
     UpdateDormancy(keyframes_.back().t_ns);
   }
   const Keyframe& kf = keyframes_.back();
   map_T_odom_ = ToIsometry(kf.x) * kf.odom_T_body.inverse();
+}
+
+bool Smoother::WindowTooLong(size_t first) const {
+  const size_t n = keyframes_.size() - std::min(first, keyframes_.size());
+  if (n <= 2) return false;
+  const double span = 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_[first].t_ns);
+  return span > options_.window_s || (options_.max_keyframes > 0 && n > options_.max_keyframes);
 }
 
 int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {

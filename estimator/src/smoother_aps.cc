@@ -227,9 +227,10 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
   }
 }
 
-void Smoother::ComputeApCovariances() const {
-  if (ap_cov_valid_ || keyframes_.empty()) return;
-  ap_cov_valid_ = true;
+bool Smoother::WithWindowCovariance(
+    const std::vector<const double*>& blocks,
+    const std::function<void(const ceres::Covariance&)>& read) const {
+  if (keyframes_.empty() || blocks.empty()) return false;
   // ceres::Covariance only evaluates the problem; the const_cast lets it see
   // the parameter memory, nothing is modified.
   Smoother* self = const_cast<Smoother*>(this);
@@ -238,24 +239,35 @@ void Smoother::ComputeApCovariances() const {
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   self->BuildProblem(&problem);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  for (const ApTrack& ap : aps_) {
-    if (ap.state == ApState::kActive) blocks.emplace_back(ap.x.data(), ap.x.data());
-  }
-  if (blocks.empty()) return;
+  std::vector<std::pair<const double*, const double*>> pairs;
+  pairs.reserve(blocks.size());
+  for (const double* b : blocks) pairs.emplace_back(b, b);
   // Sparse QR: the problem is a chain of poses plus a few APs (dense SVD is
   // cubic in the number of parameters, fatal for the unbounded batch mode).
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::SPARSE_QR;
   ceres::Covariance covariance(co);
-  if (!covariance.Compute(blocks, &problem)) return;
-  for (ApTrack& ap : self->aps_) {
-    if (ap.state != ApState::kActive) continue;
-    double c[9];
-    if (covariance.GetCovarianceBlock(ap.x.data(), ap.x.data(), c)) {
-      ap.covariance = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c);
-    }
+  if (!covariance.Compute(pairs, &problem)) return false;
+  read(covariance);
+  return true;
+}
+
+void Smoother::ComputeApCovariances() const {
+  if (ap_cov_valid_ || keyframes_.empty()) return;
+  ap_cov_valid_ = true;
+  std::vector<const double*> blocks;
+  for (const ApTrack& ap : aps_) {
+    if (ap.state == ApState::kActive) blocks.push_back(ap.x.data());
   }
+  WithWindowCovariance(blocks, [&](const ceres::Covariance& covariance) {
+    for (ApTrack& ap : const_cast<Smoother*>(this)->aps_) {
+      if (ap.state != ApState::kActive) continue;
+      double c[9];
+      if (covariance.GetCovarianceBlock(ap.x.data(), ap.x.data(), c)) {
+        ap.covariance = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c);
+      }
+    }
+  });
 }
 
 std::vector<ApEstimate> Smoother::ApMap() const {

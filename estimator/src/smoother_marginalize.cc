@@ -19,6 +19,7 @@
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
+#include "viwid/estimator/fixed_ray_sigma.h"
 #include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
@@ -89,6 +90,57 @@ void Smoother::ThinFixedRays(ApTrack* ap, int max_rays) {
   }
 }
 
+void Smoother::ComputeLeavingPoseCovariances() {
+  if (!tuning_.fixed_ray_sigma_from_marginal) return;
+  // Only keyframes whose bearings will become fixed rays (to an AP not
+  // mature) need it: once the APs are mapped this costs nothing.
+  std::vector<Keyframe*> leaving;
+  for (size_t i = 0; i < keyframes_.size() && WindowTooLong(i); ++i) {
+    Keyframe& kf = keyframes_[i];
+    for (const ApTrack& ap : aps_) {
+      if ((ap.state != ApState::kActive || !ap.mature) && !Representatives(kf, ap.index).empty()) {
+        leaving.push_back(&kf);
+        break;
+      }
+    }
+  }
+  std::vector<const double*> blocks;
+  for (const Keyframe* kf : leaving) blocks.push_back(kf->x.data());
+  // On failure (rank deficient) nothing is set: the constants are used.
+  WithWindowCovariance(blocks, [&](const ceres::Covariance& covariance) {
+    for (Keyframe* kf : leaving) {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c;
+      if (covariance.GetCovarianceBlockInTangentSpace(kf->x.data(), kf->x.data(), c.data())) {
+        kf->marginal_covariance = Matrix6d(c);
+      }
+    }
+  });
+}
+
+double Smoother::FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
+                               const ApTrack& ap) const {
+  // The range the pose's position error is divided by: the AP's (≥ 1 m)
+  // once it has an estimate, else a nominal 3 m along the measured ray.
+  const bool located = ap.state == ApState::kActive;
+  const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
+  const double range = (x - wa.translation()).head<2>().norm();
+  const double rho = located ? std::max(range, 1.0) : 3.0;
+  double pose_var = ConstantRayPoseVariance(tuning_.fixed_ray_position_sigma_m,
+                                            tuning_.fixed_ray_yaw_sigma_rad, rho);
+  if (kf.marginal_covariance) {
+    const Eigen::Vector3d target =
+        located && range >= 0.01
+            ? Eigen::Vector3d(wa.translation() + (x - wa.translation()) * (rho / range))
+            : Eigen::Vector3d(wa * Eigen::Vector3d(rho * std::cos(b.azimuth_rad),
+                                                   rho * std::sin(b.azimuth_rad), 0.0));
+    const std::optional<double> v = FixedRayPoseVariance(
+        *pose_manifold_, kf.x.data(), *kf.marginal_covariance, b.k_T_array, target);
+    // The constants stay the floor.
+    if (v) pose_var = std::max(pose_var, tuning_.fixed_ray_marginal_scale * *v);
+  }
+  return std::sqrt(std::pow(BearingSigma(b, wa, ap), 2) + pose_var);
+}
+
 void Smoother::MarginalizeOldest() {
   Keyframe& k0 = keyframes_[0];
   Keyframe& k1 = keyframes_[1];
@@ -144,10 +196,7 @@ void Smoother::MarginalizeOldest() {
         ray.t_ns = b->t_ns;
         ray.world_T_array = wa;
         ray.azimuth_rad = b->azimuth_rad;
-        const double rho = ap.state == ApState::kActive ? std::max(range, 1.0) : 3.0;
-        ray.sigma_rad = std::sqrt(std::pow(BearingSigma(*b, wa, ap), 2) +
-                                  std::pow(tuning_.fixed_ray_yaw_sigma_rad, 2) +
-                                  std::pow(tuning_.fixed_ray_position_sigma_m / rho, 2));
+        ray.sigma_rad = FixedRaySigma(k0, *b, wa, ap);
         ray.ambiguous = b->ambiguous;
         AddFixedRay(&ap, ray);
         entry.fixed_ray = true;

@@ -7,6 +7,7 @@ set(VIWID_EST_TESTS
   bounded_memory_test
   dormancy_test
   estimator_smoke_test
+  fixed_ray_sigma_test
 )
 foreach(t ${VIWID_EST_TESTS})
   add_executable(est_${t} ${t}.cc)

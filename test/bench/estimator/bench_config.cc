@@ -59,6 +59,8 @@ const std::map<std::string, Setter>& Setters() {
        [](Config* c, double v) { c->tuning.max_fixed_rays_mature = static_cast<int>(v); }},
       {"rayposs", [](Config* c, double v) { c->tuning.fixed_ray_position_sigma_m = v; }},
       {"rayyaws", [](Config* c, double v) { c->tuning.fixed_ray_yaw_sigma_rad = v; }},
+      {"raymarg", [](Config* c, double v) { c->tuning.fixed_ray_sigma_from_marginal = v > 0.0; }},
+      {"raymargscale", [](Config* c, double v) { c->tuning.fixed_ray_marginal_scale = v; }},
       {"rayspacing", [](Config* c, double v) { c->tuning.fixed_ray_min_spacing_m = v; }},
       {"relocate", [](Config* c, double v) { c->tuning.relocate_distance_m = v; }},
       {"confirm", [](Config* c, double v) { c->tuning.triangulation_confirm_s = v; }},

@@ -12,12 +12,14 @@
 // (AP immature or not yet initialized) or dropped (outlier).
 #pragma once
 
+#include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -53,6 +55,10 @@ struct Keyframe {
   bool has_prev = false;
   Eigen::Isometry3d prev_T_this = Eigen::Isometry3d::Identity();
   Matrix6d sqrt_info = Matrix6d::Identity();
+  // Marginal covariance of x in the pose's tangent space, computed just
+  // before the keyframe leaves the window when its bearings will become
+  // fixed-pose rays (fixed_ray_sigma.h); unset: the constants are used.
+  std::optional<Matrix6d> marginal_covariance;
   std::vector<RawBearing> bearings;  // all APs, arrival order
   // Representatives (indices into bearings) per AP, computed on demand and
   // dropped when a bearing is added (Smoother::Representatives).
@@ -153,6 +159,9 @@ class Smoother {
   double EndfireFactor(double azimuth_rad, bool ambiguous) const;
   Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
+  // Whether the window is too long with keyframes [first, end): keyframes_[first]
+  // then leaves next (the marginalization loop).
+  bool WindowTooLong(size_t first) const;
   // Linear arrays: no other point explains the AP's rays nearly as well.
   bool AmbiguityDecided(const ApTrack& ap) const;
   // The parameter block of a key (CHECKs that it exists) and the prior's blocks.
@@ -160,6 +169,12 @@ class Smoother {
   std::vector<BlockRef> PriorBlocks();
   // Marginalization (smoother_marginalize.cc).
   void MarginalizeOldest();
+  // The marginal covariance of each keyframe about to leave the window whose
+  // bearings will become fixed-pose rays (tuning.fixed_ray_sigma_from_marginal).
+  void ComputeLeavingPoseCovariances();
+  // σ of a fixed-pose ray from keyframe kf's bearing b (fixed_ray_sigma.h).
+  double FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
+                       const ApTrack& ap) const;
   void AddFixedRay(ApTrack* ap, const FixedRay& ray);
   // Drops rays (the older of the closest pair) down to max_rays.
   void ThinFixedRays(ApTrack* ap, int max_rays);
@@ -175,6 +190,12 @@ class Smoother {
   void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
   void UpdateDormancy(int64_t now_ns);
   void ComputeApCovariances() const;
+  // ceres::Covariance (sparse QR) over the window problem for the blocks'
+  // own covariances; `read` is called with it while the problem is alive.
+  // False (read not called) when the covariance cannot be computed (rank
+  // deficient problem).
+  bool WithWindowCovariance(const std::vector<const double*>& blocks,
+                            const std::function<void(const ceres::Covariance&)>& read) const;
   // The bias's prior as a factor (mean and σ from the ApTrack or the options).
   ceres::CostFunction* BiasPrior(const ApTrack& ap) const;
 

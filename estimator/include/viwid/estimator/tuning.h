@@ -72,6 +72,22 @@ struct EstimatorTuning {
   // Fixed-pose rays: pose uncertainty folded into σ, and the per-AP cap.
   double fixed_ray_position_sigma_m = 0.15;
   double fixed_ray_yaw_sigma_rad = 0.01;
+  // Per-ray pose term from the pose's marginal covariance just before it
+  // leaves the window (ceres::Covariance on the window problem,
+  // fixed_ray_sigma.h), times fixed_ray_marginal_scale; the constants above
+  // are then its floor and the fallback when the covariance cannot be
+  // computed. Off: measured over seeds 1–8 (docs/estimator.md, "Fixed-ray σ
+  // from the pose marginal") it does not help — VIO/square 0.35 / 0.67 m
+  // with 48 rays (constants 0.35 / 0.68), 0.34 / 0.65 m with 8 (constants
+  // 0.31 / 0.63, worst seed 0.46 → 0.62 m), VIO/linear 0.38 / 0.71 m
+  // (0.37 / 0.66), EstimatorSmoke unchanged (its poses are known better than
+  // the floor) — and it costs ~20% more CPU per run (one covariance per
+  // marginalized keyframe seeing an AP not yet mature). The marginal yaw σ
+  // is 1–2° and position σ 0.1–0.6 m, small against the 0.17 rad bearing σ;
+  // the frozen pose errors are common to many rays, which a per-ray σ
+  // cannot express (scaling it ×8 or ×48 was worse: 0.38 m).
+  bool fixed_ray_sigma_from_marginal = false;
+  double fixed_ray_marginal_scale = 1.0;
   int max_fixed_rays_per_ap = 48;
   // A mature AP keeps at most this many (the most spread). A fixed ray's
   // pose is frozen at its estimate when it left the window, often before the

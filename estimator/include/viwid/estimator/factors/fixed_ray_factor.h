@@ -7,8 +7,10 @@
 // the poor estimate is not frozen into the marginalization prior. The pose is
 // its last estimate, world_T_array; the pose's own uncertainty is folded into
 // the noise: σ_eff² = σ² + (σ_pos / ρ)² + σ_yaw², ρ the horizontal range at
-// creation (see Smoother). A bearing becomes either a fixed ray or part of the
-// prior, never both, so its information is counted once.
+// creation (see Smoother), or optionally the pose's marginal covariance
+// propagated to the azimuth (fixed_ray_sigma.h). A bearing becomes either a
+// fixed ray or part of the prior, never both, so its information is counted
+// once.
 //
 // Residual (1): r = AzimuthResidual(h(world_T_array, x), z − b, ambiguous) / σ_eff,
 // with h and the max-mixture as in bearing_model.h.
