@@ -97,6 +97,8 @@ struct EstimatorTuning {
   // iterations) and saves ~320 residual blocks at 8 APs, but it fails
   // EstimatorSmoke (circle with unmodelled yaw drift: APs 0.7–0.8 m off) and
   // regressed wheel odometry at 10 iterations, so the default keeps all.
+  // σ from the poses' marginals (fixed_ray_sigma_from_marginal) does not
+  // change this: 8 rays then 0.34 / 0.65 m, the smoke test as before.
   int max_fixed_rays_mature = 48;
   double fixed_ray_min_spacing_m = 0.5;
   // Horizontal prior on a newly initialized AP: the RSSI-peak estimate's
