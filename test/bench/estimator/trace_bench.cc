@@ -1,24 +1,5 @@
-// viwid_bench_estimator_trace: one simulated office run through the
-// Estimator with a time series for diagnosis (not run by ctest).
-//
-// Every --step seconds one CSV row: the online pose error, the odometry's,
-// the yaw errors, and per AP its state (0 buffering, 1 immature, 2 mature,
-// 3 dormant), horizontal error and its x/y components, the estimated and the
-// true bias, the ray-geometry σ, the number of fixed rays and of window
-// representatives, and the share of its bearings in the last step that were
-// in a bad stretch (simulator truth). AP life-cycle events (initialized,
-// mature, demoted, moved by more than 0.5 m in one step) go to stderr.
-//
-//   viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]
-//       [--seed N] [--duration S] [--config NAME] [--set key=value,...]
-//       [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]
-//
-// Also per row: the estimated position (est_x, est_y), the true AP
-// positions, and two diagnostics of the marginalization prior (what
-// test/bench/estimator/trace_frame.py reads): the σ of a global rotation
-// about z with the relative structure held, and the prior's pull on the
-// heading from the current state (docs/estimator.md, "Long runs").
-// --yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.
+// viwid_bench_estimator_trace: a diagnostic time series of one simulated run.
+// What it writes and its options: kUsage below (also printed by --help).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,12 +8,36 @@
 #include <string>
 #include <vector>
 
+#include "bench_args.h"
 #include "bench_config.h"
 #include "sim_runner.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/smoother.h"
 
 namespace {
+
+const char* const kUsage =
+    "viwid_bench_estimator_trace: one simulated office run through the\n"
+    "Estimator with a time series for diagnosis (not run by ctest).\n"
+    "\n"
+    "Every --step seconds one CSV row: the online pose error, the odometry's,\n"
+    "the yaw errors, and per AP its state (0 buffering, 1 immature, 2 mature,\n"
+    "3 dormant), horizontal error and its x/y components, the estimated and the\n"
+    "true bias, the ray-geometry σ, the number of fixed rays and of window\n"
+    "representatives, and the share of its bearings in the last step that were\n"
+    "in a bad stretch (simulator truth). AP life-cycle events (initialized,\n"
+    "mature, demoted, moved by more than 0.5 m in one step) go to stderr.\n"
+    "\n"
+    "  viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]\n"
+    "      [--seed N] [--duration S] [--config NAME] [--set key=value,...]\n"
+    "      [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]\n"
+    "\n"
+    "Also per row: the estimated position (est_x, est_y), the true AP\n"
+    "positions, and two diagnostics of the marginalization prior (what\n"
+    "test/bench/estimator/trace_frame.py reads): the σ of a global rotation\n"
+    "about z with the relative structure held, and the prior's pull on the\n"
+    "heading from the current state (docs/estimator.md, \"Long runs\").\n"
+    "--yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.\n";
 
 namespace sim = viwid::sim;
 namespace est = viwid::est;
@@ -44,13 +49,15 @@ double YawError(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& estimat
 
 int StateCode(const est::ApTrack& a) {
   switch (a.state) {
-    case est::ApState::kBuffering: return 0;
-    case est::ApState::kActive: return a.mature ? 2 : 1;
-    case est::ApState::kDormant: return 3;
+    case est::ApState::kBuffering:
+      return 0;
+    case est::ApState::kActive:
+      return a.mature ? 2 : 1;
+    case est::ApState::kDormant:
+      return 3;
   }
   return -1;
 }
-
 
 // The marginalization prior against the global rotation about world z (the
 // gauge direction of every bearing and odometry factor): the σ of the
@@ -103,29 +110,39 @@ GaugeDiagnostics PriorGauge(const est::Smoother& s) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+int Run(int argc, char** argv) {
   std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv";
   double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0;
   uint64_t seed = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--odometry") odometry = v;
-    else if (k == "--array") array = v;
-    else if (k == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (k == "--duration") duration = std::atof(v.c_str());
-    else if (k == "--config") config = v;
-    else if (k == "--set") overrides = v;
-    else if (k == "--step") step = std::atof(v.c_str());
-    else if (k == "--out") out = v;
-    else if (k == "--yaw_rate_bias") yaw_rate_bias = std::atof(v.c_str());
+  for (const auto& [k, v] : est::bench::ParseArgPairs(argc, argv, kUsage)) {
+    if (k == "--odometry")
+      odometry = v;
+    else if (k == "--array")
+      array = v;
+    else if (k == "--seed")
+      seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (k == "--duration")
+      duration = std::atof(v.c_str());
+    else if (k == "--config")
+      config = v;
+    else if (k == "--set")
+      overrides = v;
+    else if (k == "--step")
+      step = std::atof(v.c_str());
+    else if (k == "--out")
+      out = v;
+    else if (k == "--yaw_rate_bias")
+      yaw_rate_bias = std::atof(v.c_str());
     else {
-      std::fprintf(stderr, "unknown option %s\noverride keys:\n%s", k.c_str(),
-                   est::bench::OverrideKeys().c_str());
+      std::fprintf(stderr, "unknown option %s (--help lists the options)\n", k.c_str());
       return 2;
     }
   }
+  est::bench::RequireOneOf("--odometry", odometry, {"vio", "wheel"});
+  est::bench::RequireOneOf("--array", array, {"square", "linear"});
   sim::ScenarioConfig sc = sim::OfficeScenario(
-      odometry == "wheel" ? sim::OdometryKind::kWheelLike : sim::OdometryKind::kVioLike, duration, seed);
+      odometry == "wheel" ? sim::OdometryKind::kWheelLike : sim::OdometryKind::kVioLike, duration,
+      seed);
   if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
   if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
   const sim::SimulatedRun run = sim::Simulate(sc);
@@ -158,9 +175,11 @@ int main(int argc, char** argv) {
   est::testing::Feed(run, &e, [&](size_t k, const est::PoseOutput& p, double) {
     const Eigen::Isometry3d& truth = run.truth[k].world_T_body;
     err.push_back((p.map_T_body.translation() - truth.translation()).head<2>().norm());
-    odo.push_back((run.odometry[k].odom_T_body.translation() - truth.translation()).head<2>().norm());
+    odo.push_back(
+        (run.odometry[k].odom_T_body.translation() - truth.translation()).head<2>().norm());
     const double t = 1e-9 * static_cast<double>(run.odometry[k].t_ns - t0);
-    for (; scanned < run.bearings.size() && run.bearings[scanned].t_ns <= run.odometry[k].t_ns; ++scanned) {
+    for (; scanned < run.bearings.size() && run.bearings[scanned].t_ns <= run.odometry[k].t_ns;
+         ++scanned) {
       const sim::SimulatedBearing& b = run.bearings[scanned];
       ++total[b.ap_index];
       bad[b.ap_index] += b.in_bad_stretch ? 1 : 0;
@@ -205,11 +224,11 @@ int main(int argc, char** argv) {
         << a->ray_sigma_m << "," << a->fixed_rays.size() << "," << reps[i] << "," << bad_share
         << "," << run.aps[i].position.x() << "," << run.aps[i].position.y();
       if (state != last_state[i]) {
-        std::fprintf(stderr, "t=%7.1f AP%zu state %d -> %d, error %.2f m, sigma %.2f m\n", t, i, last_state[i],
-                     state, d.norm(), a->ray_sigma_m);
+        std::fprintf(stderr, "t=%7.1f AP%zu state %d -> %d, error %.2f m, sigma %.2f m\n", t, i,
+                     last_state[i], state, d.norm(), a->ray_sigma_m);
       } else if (state > 0 && (xy - last_xy[i]).norm() > 0.5) {
-        std::fprintf(stderr, "t=%7.1f AP%zu moved %.2f m, error %.2f m\n", t, i, (xy - last_xy[i]).norm(),
-                     d.norm());
+        std::fprintf(stderr, "t=%7.1f AP%zu moved %.2f m, error %.2f m\n", t, i,
+                     (xy - last_xy[i]).norm(), d.norm());
       }
       last_state[i] = state;
       last_xy[i] = xy;
@@ -219,9 +238,15 @@ int main(int argc, char** argv) {
     f << "\n";
   });
   const est::EstimatorStats st = e.Stats();
-  std::printf("online median %.3f p90 %.3f | odometry median %.3f p90 %.3f | gated %llu solves %llu\n",
-              est::testing::Percentile(err, 0.5), est::testing::Percentile(err, 0.9),
-              est::testing::Percentile(odo, 0.5), est::testing::Percentile(odo, 0.9),
-              static_cast<unsigned long long>(st.bearings_gated), static_cast<unsigned long long>(st.solves));
+  std::printf(
+      "online median %.3f p90 %.3f | odometry median %.3f p90 %.3f | gated %llu solves %llu\n",
+      est::testing::Percentile(err, 0.5), est::testing::Percentile(err, 0.9),
+      est::testing::Percentile(odo, 0.5), est::testing::Percentile(odo, 0.9),
+      static_cast<unsigned long long>(st.bearings_gated),
+      static_cast<unsigned long long>(st.solves));
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return est::bench::RunReportingErrors([&] { return Run(argc, argv); });
 }

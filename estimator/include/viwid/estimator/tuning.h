@@ -27,7 +27,8 @@ struct EstimatorTuning {
   // ambiguous_min_margin). Fewer of a linear array's rays are informative,
   // so the σ bound is looser; the margin keeps ghosts out. Measured over
   // seeds 1–4 (docs/estimator.md): 0.5 → 0.7 m together with the decided
-  // ambiguity at maturity takes the online median from 0.43 to 0.37 m.
+  // ambiguity at maturity takes the online median from 0.43 to 0.37 m (on
+  // the simulator's earlier, unpaired linear-array draws; docs/estimator.md).
   double maturity_sigma_ambiguous_m = 0.7;
   // Ambiguous (linear-array) rays whose σ the end-fire factor (below) would
   // multiply by more than this, by the report or by the estimate, are left
@@ -80,8 +81,8 @@ struct EstimatorTuning {
   // from the pose marginal") it does not help — VIO/square 0.35 / 0.67 m
   // with 48 rays (constants 0.35 / 0.68), 0.34 / 0.65 m with 8 (constants
   // 0.31 / 0.63, worst seed 0.46 → 0.62 m), VIO/linear 0.38 / 0.71 m
-  // (0.37 / 0.66), EstimatorSmoke unchanged (its poses are known better than
-  // the floor) — and it costs ~20% more CPU per run (one covariance per
+  // (0.37 / 0.66; both on the earlier unpaired draws), EstimatorSmoke unchanged (its poses are
+  // known better than the floor) — and it costs ~20% more CPU per run (one covariance per
   // marginalized keyframe seeing an AP not yet mature). The marginal yaw σ
   // is 1–2° and position σ 0.1–0.6 m, small against the 0.17 rad bearing σ;
   // the frozen pose errors are common to many rays, which a per-ray σ
