@@ -162,7 +162,11 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 // and the end-fire σ inflation off, the linear run scores 0.366 m; the
 // inflation from 46° discards the 46–60° bearings that place the APs beside
 // the path, AP 02:..:01 is never triangulated in 600 s (the square maps it at
-// 44 s). docs/estimator.md, "Known gaps", has the oracle runs. Run with
+// 44 s). But over eight seeds the same oracles do not beat the defaults
+// (0.45-0.47 m vs 0.46 m; a square array's bearings through the linear
+// array's +-60 deg cone: 0.45 m vs 0.35 m for the square): the gap is the
+// field of view, and no end-fire rule measured improves the median over
+// seeds. docs/estimator.md, "Known gaps", has the oracle runs. Run with
 //   est_nonlinear_test --gtest_also_run_disabled_tests --gtest_filter='*LinearArrayWithMirrored*'
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
