@@ -163,10 +163,10 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 // inflation from 46° discards the 46–60° bearings that place the APs beside
 // the path, AP 02:..:01 is never triangulated in 600 s (the square maps it at
 // 44 s). But over eight seeds the same oracles do not beat the defaults
-// (0.45-0.47 m vs 0.46 m; a square array's bearings through the linear
-// array's +-60 deg cone: 0.45 m vs 0.35 m for the square): the gap is the
-// field of view, and no end-fire rule measured improves the median over
-// seeds. docs/estimator.md, "Known gaps", has the oracle runs. Run with
+// (0.45-0.47 m vs 0.46 m; the square array's own bearings restricted to
+// the linear array's +-60 deg cone: 0.46 m vs 0.35 m unrestricted): the gap
+// is the field of view, and no end-fire rule measured improves the median
+// over seeds (on this run the cone-limited square scores 0.346 m). docs/estimator.md, "Known gaps", has the oracle runs. Run with
 //   est_nonlinear_test --gtest_also_run_disabled_tests --gtest_filter='*LinearArrayWithMirrored*'
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
