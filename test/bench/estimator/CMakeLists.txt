@@ -4,6 +4,8 @@
 #   viwid_bench_estimator_accuracy — simulated office runs scored online
 #                                    (docs/estimator.md has the tables).
 #   viwid_bench_estimator_trace    — one run as a per-AP time series (diagnosis).
+#   viwid_bench_estimator_linear_oracle — linear vs square with bearings edited
+#                                    by the truth (diagnosis of the linear array).
 if(TARGET viwid_est_testkit)
   add_library(viwid_est_bench_config STATIC bench_config.cc)
   target_link_libraries(viwid_est_bench_config PUBLIC viwid_est_testkit PRIVATE viwid_warnings)
@@ -11,6 +13,9 @@ if(TARGET viwid_est_testkit)
   target_link_libraries(viwid_bench_estimator_accuracy PRIVATE viwid_est_bench_config viwid_warnings)
   add_executable(viwid_bench_estimator_trace trace_bench.cc)
   target_link_libraries(viwid_bench_estimator_trace PRIVATE viwid_est_bench_config viwid_warnings)
+  add_executable(viwid_bench_estimator_linear_oracle linear_oracle_bench.cc)
+  target_link_libraries(viwid_bench_estimator_linear_oracle PRIVATE viwid_est_bench_config
+                        viwid_warnings)
 endif()
 if(TARGET viwid_est_testkit)
   add_executable(viwid_bench_estimator_latency latency_bench.cc)
