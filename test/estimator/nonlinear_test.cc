@@ -1,8 +1,10 @@
 // Nonlinear runs on the project's scenario simulator: fixed-lag vs batch,
 // AP convergence, DESIGN §6 outliers, linear arrays with mirrored bearings.
-#include <map>
-
 #include <gtest/gtest.h>
+
+#include <cstdint>
+#include <map>
+#include <vector>
 
 #include "sim_runner.h"
 #include "viwid/estimator/smoother.h"
@@ -39,9 +41,11 @@ TEST(Nonlinear, FixedLagStaysWithinTenPercentOfBatchAndApsConverge) {
   const RunResult fl = RunScenario(run, o, tu);
   o.batch = true;
   const RunResult batch = RunScenario(run, o, EstimatorTuning(), 50);
-  std::printf("fixed-lag median %.3f m p90 %.3f | batch median %.3f p90 %.3f | online %.3f | odometry %.3f\n",
-              fl.fixed_lag.median_xy_m, fl.fixed_lag.p90_xy_m, batch.keyframes.median_xy_m,
-              batch.keyframes.p90_xy_m, fl.online.median_xy_m, fl.odometry.median_xy_m);
+  std::printf(
+      "fixed-lag median %.3f m p90 %.3f | batch median %.3f p90 %.3f | online %.3f | odometry "
+      "%.3f\n",
+      fl.fixed_lag.median_xy_m, fl.fixed_lag.p90_xy_m, batch.keyframes.median_xy_m,
+      batch.keyframes.p90_xy_m, fl.online.median_xy_m, fl.odometry.median_xy_m);
   EXPECT_LE(fl.fixed_lag.median_xy_m, 1.10 * batch.keyframes.median_xy_m);
   EXPECT_LT(fl.fixed_lag.median_xy_m, fl.odometry.median_xy_m);
   ASSERT_EQ(fl.aps_initialized, 4);
@@ -66,7 +70,8 @@ TEST(Nonlinear, DesignSixOutliersStayBoundedAndNeverEnterThePriorAtFullWeight) {
   testing::Feed(run, &est, [&](size_t k, const PoseOutput& p, double) {
     const Eigen::Vector3d truth = run.truth[k].world_T_body.translation();
     max_err = std::max(max_err, (p.map_T_body.translation() - truth).head<2>().norm());
-    max_odo = std::max(max_odo, (run.odometry[k].odom_T_body.translation() - truth).head<2>().norm());
+    max_odo =
+        std::max(max_odo, (run.odometry[k].odom_T_body.translation() - truth).head<2>().norm());
   });
   std::printf("max online error %.2f m, odometry %.2f m\n", max_err, max_odo);
   EXPECT_LT(max_err, 2.0);
@@ -88,11 +93,12 @@ TEST(Nonlinear, DesignSixOutliersStayBoundedAndNeverEnterThePriorAtFullWeight) {
     ++entered;
     if (gross) {
       ++gross_entered;
-      EXPECT_LT(m.weight, 0.5) << "gross outlier at t=" << m.t_ns << " entered with weight " << m.weight;
+      EXPECT_LT(m.weight, 0.5) << "gross outlier at t=" << m.t_ns << " entered with weight "
+                               << m.weight;
     }
   }
-  std::printf("bearings into the prior %d; gross outliers marginalized %d, of which entered %d\n", entered,
-              gross_marginalized, gross_entered);
+  std::printf("bearings into the prior %d; gross outliers marginalized %d, of which entered %d\n",
+              entered, gross_marginalized, gross_entered);
   EXPECT_GT(entered, 100);
 }
 
@@ -144,9 +150,11 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
   ASSERT_GT(p.mirrored, 0);
   const RunResult rs = RunWithMap(p.square);
   const RunResult rl = RunWithMap(p.linear);
-  std::printf("known map, online median / p90: square %.3f / %.3f m, linear %.3f / %.3f m; %d mirrored reports\n",
-              rs.online.median_xy_m, rs.online.p90_xy_m, rl.online.median_xy_m, rl.online.p90_xy_m,
-              p.mirrored);
+  std::printf(
+      "known map, online median / p90: square %.3f / %.3f m, linear %.3f / %.3f m; %d mirrored "
+      "reports\n",
+      rs.online.median_xy_m, rs.online.p90_xy_m, rl.online.median_xy_m, rl.online.p90_xy_m,
+      p.mirrored);
   EXPECT_LE(rl.online.median_xy_m, 1.5 * rs.online.median_xy_m);
   EXPECT_LE(rl.online.p90_xy_m, 1.5 * rs.online.p90_xy_m);
 }
@@ -166,16 +174,54 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 // (0.45-0.47 m vs 0.46 m; the square array's own bearings restricted to
 // the linear array's +-60 deg cone: 0.46 m vs 0.35 m unrestricted): the gap
 // is the field of view, and no end-fire rule measured improves the median
-// over seeds (on this run the cone-limited square scores 0.346 m). docs/estimator.md, "Known gaps", has the oracle runs. Run with
+// over seeds (on this run the cone-limited square scores 0.346 m). docs/estimator.md, "Known gaps",
+// has the oracle runs. Run with
 //   est_nonlinear_test --gtest_also_run_disabled_tests --gtest_filter='*LinearArrayWithMirrored*'
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
   const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
   const RunResult rl = RunScenario(p.linear, testing::OptionsFor(p.linear), EstimatorTuning());
-  std::printf("online median: square %.3f m, linear %.3f m (odometry %.3f m)\n", rs.online.median_xy_m,
-              rl.online.median_xy_m, rs.odometry.median_xy_m);
+  std::printf("online median: square %.3f m, linear %.3f m (odometry %.3f m)\n",
+              rs.online.median_xy_m, rl.online.median_xy_m, rs.odometry.median_xy_m);
   EXPECT_LE(rl.online.median_xy_m, 1.5 * rs.online.median_xy_m);
   EXPECT_LE(rl.online.p90_xy_m, 1.5 * rs.online.p90_xy_m);
+}
+
+// The requirement as a statement about the path rather than about one noise
+// realization: over four runs of the same path (seeds 1-4, 600 s each,
+// paired draws) the median of the linear array's online medians and of its
+// p90s stays within 1.5x the square array's. A single run moves by about
+// +-0.05 m, so one run is a noisy judge: seed 1 alone (the disabled test
+// above) is 1.72x. Measured (`viwid_bench_estimator_accuracy --odometry vio
+// --array all --duration 600 --seeds 8 --configs viwid`): per-seed ratios of
+// the medians 1.04-1.81 (median 1.22 over eight seeds); seeds 1-4: square
+// 0.33 / 0.54 m, linear 0.43 / 0.73 m (1.33x / 1.34x). Honest caveat: at
+// 600 s both arrays are worse than the odometry on several of these seeds
+// (the map is still forming; the full-length figures are in
+// docs/estimator.md). ~20 s for the eight runs; left out of the ASan run
+// (deploy/test-reliability.sh) for its length.
+TEST(Nonlinear, LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns) {
+  std::vector<double> sq_median, sq_p90, lin_median, lin_p90;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const ArrayPair p = SamePathBothArrays(600.0, seed);
+    ASSERT_GT(p.mirrored, 0);
+    const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
+    const RunResult rl = RunScenario(p.linear, testing::OptionsFor(p.linear), EstimatorTuning());
+    std::printf("seed %d: square %.3f / %.3f m, linear %.3f / %.3f m (odometry %.3f / %.3f m)\n",
+                static_cast<int>(seed), rs.online.median_xy_m, rs.online.p90_xy_m,
+                rl.online.median_xy_m, rl.online.p90_xy_m, rs.odometry.median_xy_m,
+                rs.odometry.p90_xy_m);
+    sq_median.push_back(rs.online.median_xy_m);
+    sq_p90.push_back(rs.online.p90_xy_m);
+    lin_median.push_back(rl.online.median_xy_m);
+    lin_p90.push_back(rl.online.p90_xy_m);
+  }
+  const double sm = testing::Percentile(sq_median, 0.5), sp = testing::Percentile(sq_p90, 0.5);
+  const double lm = testing::Percentile(lin_median, 0.5), lp = testing::Percentile(lin_p90, 0.5);
+  std::printf("median over runs: square %.3f / %.3f m, linear %.3f / %.3f m (%.2fx / %.2fx)\n", sm,
+              sp, lm, lp, lm / sm, lp / sp);
+  EXPECT_LE(lm, 1.5 * sm);
+  EXPECT_LE(lp, 1.5 * sp);
 }
 
 }  // namespace
