@@ -17,6 +17,7 @@ class Control {
       : rt_(rt), socket_(std::move(socket)), options_(options) {}
 
   void Run() {
+    NameThisThread("viwid-control");
     while (!rt_->stop_control.load()) {
       rt_->shared.Beat(Worker::kControl);
       zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};

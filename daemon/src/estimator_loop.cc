@@ -34,6 +34,7 @@ class EstimatorLoop {
   }
 
   void Run() {
+    NameThisThread("viwid-estimator");
     auto next_map = std::chrono::steady_clock::now() + map_period_;
     auto next_snapshot = std::chrono::steady_clock::now();
     while (!rt_->stop_estimator.load()) {
@@ -81,12 +82,17 @@ class EstimatorLoop {
       EgressItem e;
       e.kind = EgressItem::Kind::kBearing;
       e.bearing = std::move(b);
-      Push(std::move(e));
+      // Bearings are debugging output: they do not wake the publisher (a
+      // context switch each, ~40/s) but leave with the next pose, in order,
+      // or at the publisher's 50 ms timeout.
+      Push(std::move(e), /*low_priority=*/true);
     }
   }
 
-  void Push(EgressItem e) {
-    if (!rt_->egress_queue.TryPush(std::move(e))) rt_->counters.dropped.Add("egress_queue");
+  void Push(EgressItem e, bool low_priority = false) {
+    if (!rt_->egress_queue.TryPush(std::move(e), 0, low_priority)) {
+      rt_->counters.dropped.Add("egress_queue");
+    }
   }
 
   std::shared_ptr<const v1::ApMap> TakeMap() {

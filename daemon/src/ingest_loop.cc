@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <thread>
 
 #include "viwid/io/validate.h"
 #include "zap_handler.h"
@@ -11,9 +12,15 @@ namespace viwid::daemon {
 
 namespace {
 
-constexpr auto kPollTimeout = std::chrono::milliseconds(100);
-// Messages handled per poll wake-up before the stop flag is looked at again.
+constexpr auto kReceiveTimeout = std::chrono::milliseconds(100);
+// With coalescing: messages taken per wake-up before the pause.
 constexpr int kBatch = 256;
+// The connection monitor is looked at no more often than this while input
+// flows (and after every idle receive timeout): each look is a zero-timeout
+// poll, two system calls, which once per wake-up (hundreds per second with CSI)
+// was a visible share of the ingest thread's CPU. Connection events are
+// rare and only counted, so 50 ms late is harmless.
+constexpr auto kMonitorPeriod = std::chrono::milliseconds(50);
 
 // Producer connections as libzmq sees them (a socket monitor on the PULL
 // socket). A producer that dies in the middle of a message shows up only
@@ -84,34 +91,46 @@ class Ingest {
       : rt_(rt),
         socket_(std::move(socket)),
         monitor_(rt, socket_),
-        max_bytes_(rt->config.limits().max_message_bytes()) {}
+        max_bytes_(rt->config.limits().max_message_bytes()),
+        coalesce_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double, std::milli>(rt->config.limits().ingest_coalesce_ms()))) {}
 
   void Run() {
+    NameThisThread("viwid-ingest");
+    // A blocking receive with a timeout instead of zmq::poll + a non-blocking
+    // receive until EAGAIN: per wake-up that is one wait in libzmq's mailbox
+    // instead of a poll, two event checks and a failed receive (each a
+    // system call or two, and a getpid), for the same wake-ups.
+    socket_.set(zmq::sockopt::rcvtimeo, static_cast<int>(kReceiveTimeout.count()));
+    auto next_monitor = std::chrono::steady_clock::now();
+    bool idle = true;  // the last receive timed out
     while (!rt_->stop_ingest.load()) {
       rt_->shared.Beat(Worker::kIngest);
-      monitor_.Poll();
-      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-      try {
-        zmq::poll(&item, 1, kPollTimeout);
-      } catch (const zmq::error_t& e) {
-        if (e.num() == EINTR) continue;
-        LOG(ERROR) << "ingest: poll failed: " << e.what();
-        continue;
+      const auto now = std::chrono::steady_clock::now();
+      if (idle || now >= next_monitor) {
+        monitor_.Poll();
+        next_monitor = now + kMonitorPeriod;
       }
-      if ((item.revents & ZMQ_POLLIN) == 0) continue;
+      odometry_in_batch_ = false;
+      idle = !ReceiveOne(zmq::recv_flags::none);
+      if (idle || coalesce_.count() == 0) continue;
+      // Coalescing: take what is already queued, then, if nothing of it woke
+      // the estimator, let what arrives next wait a little and share one
+      // wake-up (limits.ingest_coalesce_ms).
       for (int i = 0; i < kBatch && !rt_->stop_ingest.load(); ++i) {
-        if (!ReceiveOne()) break;
+        if (!ReceiveOne(zmq::recv_flags::dontwait)) break;
       }
+      if (!odometry_in_batch_) std::this_thread::sleep_for(coalesce_);
     }
   }
 
  private:
-  // false when nothing is waiting.
-  bool ReceiveOne() {
+  // false when nothing came (nothing waiting, or the receive timeout).
+  bool ReceiveOne(zmq::recv_flags flags) {
     zmq::message_t msg;
     zmq::recv_result_t got;
     try {
-      got = socket_.recv(msg, zmq::recv_flags::dontwait);
+      got = socket_.recv(msg, flags);
     } catch (const zmq::error_t& e) {
       if (e.num() != EINTR) LOG(ERROR) << "ingest: recv failed: " << e.what();
       return false;
@@ -149,6 +168,7 @@ class Ingest {
       return true;
     }
     rt_->counters.received.Add(kind);
+    odometry_in_batch_ = odometry_in_batch_ || !low_priority;
     return true;
   }
 
@@ -169,6 +189,8 @@ class Ingest {
   zmq::socket_t socket_;
   ConnectionMonitor monitor_;  // after socket_: stops monitoring before the socket closes
   const size_t max_bytes_;
+  const std::chrono::steady_clock::duration coalesce_;
+  bool odometry_in_batch_ = false;  // the current batch queued a high-priority item
 };
 
 }  // namespace

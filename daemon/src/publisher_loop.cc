@@ -2,6 +2,10 @@
 
 #include <glog/logging.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "status_builder.h"
 
 namespace viwid::daemon {
@@ -20,6 +24,7 @@ class Publisher {
                 std::max(0.05, rt->config.publish().status_interval_s())))) {}
 
   void Run() {
+    NameThisThread("viwid-publisher");
     auto next_status = std::chrono::steady_clock::now();
     while (true) {
       rt_->shared.Beat(Worker::kPublisher);
@@ -73,17 +78,28 @@ class Publisher {
         rt_->counters.dropped.Add("publish");
         return;
       }
-      rt_->counters.other.Add(std::string("published/") + topic);
+      rt_->counters.other.Add(PublishedKey(topic));
     } catch (const zmq::error_t& e) {
       rt_->counters.dropped.Add("publish");
       LOG_EVERY_N(ERROR, 1000) << "publish failed: " << e.what();
     }
   }
 
+  // "published/<topic>", built once per topic instead of once per message
+  // (a heap allocation for the longer names).
+  const std::string& PublishedKey(const char* topic) {
+    for (const auto& [t, key] : published_keys_) {
+      if (t == topic) return key;
+    }
+    published_keys_.emplace_back(topic, std::string("published/") + topic);
+    return published_keys_.back().second;
+  }
+
   Runtime* rt_;
   zmq::socket_t socket_;
   const std::chrono::steady_clock::duration status_period_;
   std::string buffer_;
+  std::vector<std::pair<const char*, std::string>> published_keys_;  // by topic pointer
 };
 
 }  // namespace

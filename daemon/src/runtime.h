@@ -3,6 +3,8 @@
 // socket is owned by exactly one thread and never appears here.
 #pragma once
 
+#include <pthread.h>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -27,6 +29,10 @@ inline int64_t SteadyNowNs() {
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
+
+// Names the calling thread (at most 15 characters) so top -H, perf and
+// /proc/<pid>/task tell the daemon's threads apart.
+inline void NameThisThread(const char* name) { pthread_setname_np(pthread_self(), name); }
 
 // ingest -> estimator: a validated envelope and when it arrived.
 struct IngestItem {

@@ -19,13 +19,17 @@ namespace {
 // and the in-process run compute the same thing.
 constexpr char kDeterministicSolves[] = "estimator { max_solve_time_s: 10 }\n";
 
-TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) {
+// Replays `duration_s` of simulated odometry + raw CSI into a viwidd with
+// `extra_config` and checks the poses against the truth and against the
+// in-process Pipeline on the same input.
+void CheckCsiRun(double duration_s, const std::string& extra_config) {
   FeedOptions fo;
-  fo.duration_s = 120;
+  fo.duration_s = duration_s;
   fo.odometry_drift_scale = 2.0;
   fo.csi = true;
   const Feed feed = MakeFeed(fo);
-  const std::string config_text = MatchingConfigText(feed.run) + kDeterministicSolves;
+  const std::string config_text =
+      MatchingConfigText(feed.run) + kDeterministicSolves + extra_config;
 
   DaemonProcess d;
   d.SetConfig(config_text);
@@ -91,6 +95,14 @@ TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) {
   }
   EXPECT_EQ(i, poses.size());
   EXPECT_LT(max_diff, 1e-9);
+}
+
+TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) { CheckCsiRun(120, ""); }
+
+// With the ingest thread pausing after CSI-only batches (fewer wake-ups),
+// nothing is lost, reordered or computed differently.
+TEST(DaemonEndToEnd, CoalescedIngestLosesAndReordersNothing) {
+  CheckCsiRun(120, "limits { ingest_coalesce_ms: 5 }\n");
 }
 
 }  // namespace

@@ -38,10 +38,18 @@ struct SpawnOptions {
   int output_fd = -1;                             // stdout/stderr here instead of the log file
 };
 
+// The built viwidd, or for A/B benchmarks of two builds side by side the one
+// named by VIWID_BENCH_VIWIDD (daemon_bench; tests never set it).
+const char* ViwiddPath() {
+  const char* other = std::getenv("VIWID_BENCH_VIWIDD");
+  return other != nullptr && *other != '\0' ? other : VIWIDD_PATH;
+}
+
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path,
             const SpawnOptions& options = {}) {
+  const char* viwidd = ViwiddPath();
   std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(VIWIDD_PATH));
+  argv.push_back(const_cast<char*>(viwidd));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t pid = fork();
@@ -65,7 +73,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path,
         _exit(126);
       }
     }
-    execv(VIWIDD_PATH, argv.data());
+    execv(viwidd, argv.data());
     _exit(127);
   }
   return pid;

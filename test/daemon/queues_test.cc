@@ -2,6 +2,9 @@
 // and inside the daemon's threads.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <optional>
 #include <thread>
 
 #include "viwid/daemon/bounded_queue.h"
@@ -68,6 +71,34 @@ TEST(BoundedQueue, LowPriorityItemsReachAWaitingConsumerAtItsTimeoutAtTheLatest)
   q.TryPush(3);
   EXPECT_EQ(*q.Pop(std::chrono::seconds(1)), 2);
   EXPECT_EQ(*q.Pop(std::chrono::seconds(1)), 3);
+}
+
+TEST(BoundedQueue, HighPriorityPushWakesAWaitingConsumerAndLowPriorityItemsComeFirst) {
+  // The daemon's egress queue: bearings (low priority, no wake-up) then a
+  // pose. The pose's push must wake the consumer long before its timeout,
+  // and nothing is lost or reordered.
+  BoundedQueue<int> q(100);
+  std::optional<int> first;
+  std::chrono::steady_clock::duration waited{};
+  std::atomic<bool> waiting{false};
+  std::thread consumer([&] {
+    waiting = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    first = q.Pop(std::chrono::seconds(30));
+    waited = std::chrono::steady_clock::now() - t0;
+  });
+  while (!waiting) std::this_thread::yield();
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let it block in Pop
+  EXPECT_TRUE(q.TryPush(1, 0, /*low_priority=*/true));
+  EXPECT_TRUE(q.TryPush(2, 0, /*low_priority=*/true));
+  EXPECT_TRUE(q.TryPush(3));
+  consumer.join();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(*first, 1);
+  EXPECT_LT(waited, std::chrono::seconds(10));  // woken, not timed out
+  EXPECT_EQ(*q.TryPop(), 2);
+  EXPECT_EQ(*q.TryPop(), 3);
+  EXPECT_FALSE(q.TryPop().has_value());
 }
 
 TEST(BoundedQueue, PopTimesOutAndWakesOnPush) {

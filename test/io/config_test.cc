@@ -160,6 +160,8 @@ TEST(ConfigTest, RangeChecksNameTheField) {
       {"endpoints { curve_allowed_clients_dir: \"/clients\" }", "endpoints"},
       {"limits { max_message_bytes: 10 }", "limits.max_message_bytes"},
       {"limits { queue_capacity: 0 }", "limits.queue_capacity"},
+      {"limits { ingest_coalesce_ms: -1 }", "limits.ingest_coalesce_ms"},
+      {"limits { ingest_coalesce_ms: 20.5 }", "limits.ingest_coalesce_ms"},
       {"publish { map_interval_s: 0 }", "publish.map_interval_s"},
       {"persistence { checkpoint_interval_s: 0 }", "persistence.checkpoint_interval_s"},
   };
