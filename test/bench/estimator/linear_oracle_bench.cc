@@ -1,29 +1,34 @@
-// viwid_bench_estimator_linear_oracle: how much of the linear array's loss
-// against the square array is the estimator's, and how much the array's.
-// It edits the simulated bearings WITH THE TRUTH before the estimator sees
-// them (a diagnosis only: no robot knows the truth) and scores the online
-// estimate like viwid_bench_estimator_accuracy (defaults unless --set).
-//
-//   viwid_bench_estimator_linear_oracle [--array square|linear] [--cone DEG]
-//       [--unfold 0|1] [--duration S] [--seed N] [--seeds N] [--set key=value,...]
-//
-// --cone DEG drops every bearing whose true direction is more than DEG from
-//   the array's broadside (folded to the front half; 90 keeps all). With
-//   --array square it restricts the square array's own bearings to the
-//   directions a linear array sees well.
-// --unfold 1 (linear) replaces each report by its true branch (the mirror
-//   undone, a bearing from behind turned back) and marks it unambiguous.
-// docs/estimator.md ("Linear arrays") has the measured table.
+// viwid_bench_estimator_linear_oracle: the linear array's loss, the estimator's
+// part and the array's. What it does and its options: kUsage below (--help).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "bench_args.h"
 #include "bench_config.h"
 #include "sim_runner.h"
 
 namespace {
+
+const char* const kUsage =
+    "viwid_bench_estimator_linear_oracle: how much of the linear array's loss\n"
+    "against the square array is the estimator's, and how much the array's.\n"
+    "It edits the simulated bearings WITH THE TRUTH before the estimator sees\n"
+    "them (a diagnosis only: no robot knows the truth) and scores the online\n"
+    "estimate like viwid_bench_estimator_accuracy (defaults unless --set).\n"
+    "\n"
+    "  viwid_bench_estimator_linear_oracle [--array square|linear] [--cone DEG]\n"
+    "      [--unfold 0|1] [--duration S] [--seed N] [--seeds N] [--set key=value,...]\n"
+    "\n"
+    "--cone DEG drops every bearing whose true direction is more than DEG from\n"
+    "  the array's broadside (folded to the front half; 90 keeps all). With\n"
+    "  --array square it restricts the square array's own bearings to the\n"
+    "  directions a linear array sees well.\n"
+    "--unfold 1 (linear) replaces each report by its true branch (the mirror\n"
+    "  undone, a bearing from behind turned back) and marks it unambiguous.\n"
+    "docs/estimator.md (\"Linear arrays\") has the measured table.\n";
 
 namespace sim = viwid::sim;
 namespace est = viwid::est;
@@ -43,14 +48,13 @@ void Unfold(const sim::SimulatedRun& run, sim::SimulatedBearing* b) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int Run(int argc, char** argv) {
   std::string array = "linear", overrides;
   double cone_deg = 90.0, duration = 1380.0;
   bool unfold = false;
   uint64_t seed = 1;
   int seeds = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
+  for (const auto& [k, v] : est::bench::ParseArgPairs(argc, argv, kUsage)) {
     if (k == "--array")
       array = v;
     else if (k == "--cone")
@@ -66,15 +70,12 @@ int main(int argc, char** argv) {
     else if (k == "--set")
       overrides = v;
     else {
-      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      std::fprintf(stderr, "unknown option %s (--help lists the options)\n", k.c_str());
       return 2;
     }
   }
+  est::bench::RequireOneOf("--array", array, {"square", "linear"});
   const bool linear = array == "linear";
-  if (!linear && array != "square") {
-    std::fprintf(stderr, "--array must be square or linear\n");
-    return 2;
-  }
   const double cone = cone_deg * M_PI / 180.0;
   std::vector<double> medians, p90s;
   for (int si = 0; si < seeds; ++si) {
@@ -104,4 +105,8 @@ int main(int argc, char** argv) {
               array.c_str(), cone_deg, unfold ? 1 : 0, seeds,
               est::testing::Percentile(medians, 0.5), est::testing::Percentile(p90s, 0.5));
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return est::bench::RunReportingErrors([&] { return Run(argc, argv); });
 }
