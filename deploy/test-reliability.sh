@@ -71,7 +71,7 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       #   compiler's floating-point code (clang -O1 here, gcc -O3 there): they
       #   miss by margin with no sanitizer report (calibration 1.14 deg vs 1;
       #   fixed-lag median 0.154 m vs odometry's 0.143 m on that short run).
-      # - Nonlinear.LinearArray...OverFourRuns: eight 600-s SLAM runs (~20 s
+      # - Nonlinear.LinearArray...OverFourRuns: eight 600-s SLAM runs (~17 s
       #   in the normal suite, several minutes under ASan), and an accuracy
       #   ratio like the two above; its code paths run in the other Nonlinear
       #   tests, which stay.

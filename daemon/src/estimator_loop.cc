@@ -61,8 +61,8 @@ class EstimatorLoop {
     const auto t0 = std::chrono::steady_clock::now();
     pipeline_->Process(std::move(item.envelope), &out_);
     if (out_.solved) {
-      const double ms = std::chrono::duration<double, std::milli>(
-                            std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const est::EstimatorStats s = pipeline_->Stats();
       timer_.Add(ms, s.solve_failures != last_failures_);
       last_failures_ = s.solve_failures;
@@ -82,9 +82,12 @@ class EstimatorLoop {
       EgressItem e;
       e.kind = EgressItem::Kind::kBearing;
       e.bearing = std::move(b);
-      // Bearings are debugging output: they do not wake the publisher (a
-      // context switch each, ~40/s) but leave with the next pose, in order,
-      // or at the publisher's 50 ms timeout.
+      // Bearings are debugging output: they do not wake the publisher (most
+      // already rode along with a pose; measured ~112-122 -> ~101 publisher
+      // wake-ups/s) but leave with the next pose, in order, or at the
+      // publisher's 50 ms timeout. As low-priority items they get 3/4 of the
+      // egress queue, so under a flood bearings are shed (counted under
+      // egress_queue) before poses.
       Push(std::move(e), /*low_priority=*/true);
     }
   }

@@ -117,10 +117,14 @@ class Ingest {
       // Coalescing: take what is already queued, then, if nothing of it woke
       // the estimator, let what arrives next wait a little and share one
       // wake-up (limits.ingest_coalesce_ms).
-      for (int i = 0; i < kBatch && !rt_->stop_ingest.load(); ++i) {
-        if (!ReceiveOne(zmq::recv_flags::dontwait)) break;
+      // A full batch means input is backing up: no pause then, or ingest
+      // would be capped at kBatch messages per pause and odometry behind
+      // them would wait longer than the configured delay.
+      int taken = 0;
+      while (taken < kBatch && !rt_->stop_ingest.load() && ReceiveOne(zmq::recv_flags::dontwait)) {
+        ++taken;
       }
-      if (!odometry_in_batch_) std::this_thread::sleep_for(coalesce_);
+      if (!odometry_in_batch_ && taken < kBatch) std::this_thread::sleep_for(coalesce_);
     }
   }
 

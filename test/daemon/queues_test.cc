@@ -95,7 +95,9 @@ TEST(BoundedQueue, HighPriorityPushWakesAWaitingConsumerAndLowPriorityItemsComeF
   consumer.join();
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(*first, 1);
-  EXPECT_LT(waited, std::chrono::seconds(10));  // woken, not timed out
+  // Not a timing bar: the consumer waits up to 30 s, so only a missing wake
+  // (a timeout) can exceed 10 s, on any machine.
+  EXPECT_LT(waited, std::chrono::seconds(10));
   EXPECT_EQ(*q.TryPop(), 2);
   EXPECT_EQ(*q.TryPop(), 3);
   EXPECT_FALSE(q.TryPop().has_value());

@@ -118,6 +118,9 @@ TEST(FixedRaySigma, RaysFromPoorlyKnownPosesAreWeightedDown) {
   const double noisy = LargestFixedRaySigma(0.2, true);
   // Constants only: the odometry model makes no difference.
   const double noisy_constant = LargestFixedRaySigma(0.2, false);
+  const double quiet_constant = LargestFixedRaySigma(0.002, false);
+  // Not exactly equal: the AP estimate (hence the range) differs a little.
+  EXPECT_NEAR(noisy_constant, quiet_constant, 1e-3);
   EXPECT_GT(quiet, bearing);
   EXPECT_LE(quiet, constant_max + 1e-9);  // well-known poses: the floor
   EXPECT_LE(noisy_constant, constant_max + 1e-9);

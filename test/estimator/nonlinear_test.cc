@@ -198,7 +198,7 @@ TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareA
 // 0.33 / 0.54 m, linear 0.43 / 0.73 m (1.33x / 1.34x). Honest caveat: at
 // 600 s both arrays are worse than the odometry on several of these seeds
 // (the map is still forming; the full-length figures are in
-// docs/estimator.md). ~20 s for the eight runs; left out of the ASan run
+// docs/estimator.md). ~17 s for the eight runs; left out of the ASan run
 // (deploy/test-reliability.sh) for its length.
 TEST(Nonlinear, LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns) {
   std::vector<double> sq_median, sq_p90, lin_median, lin_p90;

@@ -132,6 +132,10 @@ int Run(int argc, char** argv) {
       return 2;
     }
   }
+  if (seeds < 1) {
+    std::fprintf(stderr, "--seeds must be at least 1\n");
+    return 2;
+  }
   viwid::est::bench::RequireOneOf("--odometry", odometry, {"vio", "wheel", "all"});
   viwid::est::bench::RequireOneOf("--array", array, {"square", "linear", "all"});
   std::vector<sim::OdometryKind> odos;

@@ -74,6 +74,10 @@ int Run(int argc, char** argv) {
       return 2;
     }
   }
+  if (seeds < 1) {
+    std::fprintf(stderr, "--seeds must be at least 1\n");
+    return 2;
+  }
   est::bench::RequireOneOf("--array", array, {"square", "linear"});
   const bool linear = array == "linear";
   const double cone = cone_deg * M_PI / 180.0;
