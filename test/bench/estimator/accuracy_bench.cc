@@ -127,15 +127,10 @@ int Run(int argc, char** argv) {
       json = v;
     else if (k == "--set")
       overrides = v;
-    else {
-      std::fprintf(stderr, "unknown option %s (--help lists the options)\n", k.c_str());
-      return 2;
-    }
+    else
+      return viwid::est::bench::UnknownOption(k);
   }
-  if (seeds < 1) {
-    std::fprintf(stderr, "--seeds must be at least 1\n");
-    return 2;
-  }
+  viwid::est::bench::RequireAtLeast("--seeds", seeds, 1);
   viwid::est::bench::RequireOneOf("--odometry", odometry, {"vio", "wheel", "all"});
   viwid::est::bench::RequireOneOf("--array", array, {"square", "linear", "all"});
   std::vector<sim::OdometryKind> odos;

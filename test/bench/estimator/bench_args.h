@@ -45,6 +45,19 @@ inline void RequireOneOf(const std::string& option, const std::string& value,
   std::exit(2);
 }
 
+// Exits with status 2 unless `value` of `option` is at least `min`.
+inline void RequireAtLeast(const std::string& option, int value, int min) {
+  if (value >= min) return;
+  std::fprintf(stderr, "%s must be at least %d\n", option.c_str(), min);
+  std::exit(2);
+}
+
+// The message and status for an option a tool does not know.
+inline int UnknownOption(const std::string& option) {
+  std::fprintf(stderr, "unknown option %s (--help lists the options)\n", option.c_str());
+  return 2;
+}
+
 // Runs a tool's main body; a configuration error (an unknown --config or
 // --set key, a malformed value: bench_config.h throws) becomes a message and
 // status 2 instead of std::terminate.

@@ -69,15 +69,10 @@ int Run(int argc, char** argv) {
       seeds = std::atoi(v.c_str());
     else if (k == "--set")
       overrides = v;
-    else {
-      std::fprintf(stderr, "unknown option %s (--help lists the options)\n", k.c_str());
-      return 2;
-    }
+    else
+      return est::bench::UnknownOption(k);
   }
-  if (seeds < 1) {
-    std::fprintf(stderr, "--seeds must be at least 1\n");
-    return 2;
-  }
+  est::bench::RequireAtLeast("--seeds", seeds, 1);
   est::bench::RequireOneOf("--array", array, {"square", "linear"});
   const bool linear = array == "linear";
   const double cone = cone_deg * M_PI / 180.0;

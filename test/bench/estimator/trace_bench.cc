@@ -133,10 +133,8 @@ int Run(int argc, char** argv) {
       out = v;
     else if (k == "--yaw_rate_bias")
       yaw_rate_bias = std::atof(v.c_str());
-    else {
-      std::fprintf(stderr, "unknown option %s (--help lists the options)\n", k.c_str());
-      return 2;
-    }
+    else
+      return est::bench::UnknownOption(k);
   }
   est::bench::RequireOneOf("--odometry", odometry, {"vio", "wheel"});
   est::bench::RequireOneOf("--array", array, {"square", "linear"});
