@@ -28,7 +28,8 @@ const char* const kUsage =
     "                               bench_config.cc lists the keys)\n"
     "configs: viwid (the defaults: Cauchy, triangulation, bias estimated), huber,\n"
     "  rssi (RSSI-peak initialization), batch (nothing marginalized, the offline\n"
-    "  optimum), authors (the paper's configuration), nobias, nothin (no thinning)\n";
+    "  optimum), causal (nothing marginalized, scored online: what the fixed lag\n"
+    "  costs), authors (the paper's configuration), nobias, nothin (no thinning)\n";
 
 using viwid::est::bench::ApplyOverrides;
 using viwid::est::bench::Config;

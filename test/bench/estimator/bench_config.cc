@@ -97,6 +97,12 @@ Config MakeConfig(const std::string& name, const sim::SimulatedRun& run) {
   } else if (name == "batch") {
     c.options.batch = true;
     c.batch = true;
+  } else if (name == "causal") {
+    // Nothing marginalized, scored online: a causal full-history reference
+    // with the same factors (after 200 keyframes it solves every
+    // batch_solve_every_keyframes). Its gap to "viwid" is what the fixed lag
+    // costs; its gap to "batch" is what causality costs.
+    c.options.batch = true;
   } else if (name == "nobias") {
     c.options.ap_bias_sigma_rad = 0.0;
   } else if (name == "nothin") {

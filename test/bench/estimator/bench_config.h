@@ -20,8 +20,9 @@ struct Config {
 };
 
 // name: viwid (the defaults), huber, rssi (RSSI-peak initialization), batch
-// (nothing marginalized), authors (the paper's configuration), nobias,
-// nothin (no thinning). Unknown names throw std::invalid_argument.
+// (nothing marginalized), causal (the same, scored online), authors (the
+// paper's configuration), nobias, nothin (no thinning). Unknown names throw
+// std::invalid_argument.
 Config MakeConfig(const std::string& name, const sim::SimulatedRun& run);
 
 // Applies "key=value,key=value" overrides (see the list in bench_config.cc);
