@@ -33,6 +33,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(viwid_proto STATIC ${VIWID_PROTO_SRCS})
+# protoc's files each define file-local tables of the same names: they cannot
+# share a unity translation unit (the sanitizer builds use unity builds).
+set_target_properties(viwid_proto PROPERTIES UNITY_BUILD OFF)
 target_include_directories(viwid_proto PUBLIC
   $<BUILD_INTERFACE:${VIWID_PROTO_OUT}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
