@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "viwid/estimator/pose.h"
+
 namespace viwid::est {
 namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 double RotationAngle(const Eigen::Matrix3d& R) {
   return Eigen::AngleAxisd(R).angle();
@@ -48,6 +44,71 @@ std::optional<Eigen::Isometry3d> OdometryBuffer::PoseAt(int64_t t_ns) const {
   return T;
 }
 
+IncrementComposer::IncrementComposer(const OdometrySample& start, const EstimatorOptions& o)
+    : trans_per_m_(o.odom_sigma_trans_per_m),
+      rot_per_rad_(o.odom_sigma_rot_per_rad),
+      rot_per_m_(o.odom_sigma_rot_per_m),
+      trans_floor_m_(o.odom_sigma_trans_floor_m),
+      rot_floor_rad_(o.odom_sigma_rot_floor_rad),
+      start_ns_(start.t_ns),
+      last_ns_(start.t_ns),
+      odom_T_start_(start.odom_T_body),
+      odom_T_last_(start.odom_T_body) {}
+
+void IncrementComposer::Add(const OdometrySample& s) {
+  const Eigen::Isometry3d step = odom_T_last_.inverse() * s.odom_T_body;
+  const double d = step.translation().norm();
+  const double a = RotationAngle(step.linear());
+  path_length_m_ += d;
+  rotation_rad_ += a;
+  any_covariance_ = any_covariance_ || s.increment_covariance.has_value();
+  // Per-sample propagation, used when any sample of the interval carries a
+  // covariance (kept up to date always: a later sample may). A sample
+  // without one gets the configured sigmas of its own motion (no floor: the
+  // floor is per interval).
+  Matrix6d step_cov;
+  if (s.increment_covariance && s.increment_covariance->allFinite()) {
+    step_cov = *s.increment_covariance;
+  } else {
+    const double vt = std::pow(trans_per_m_ * d, 2);
+    const double vr = std::pow(rot_per_rad_ * a, 2) + std::pow(rot_per_m_ * d, 2);
+    step_cov.setZero();
+    step_cov.diagonal() << vt, vt, vt, vr, vr, vr;
+  }
+  Matrix6d next;
+  ComposeCovariance(start_T_last_, step, covariance_, step_cov, &next);
+  covariance_ = next;
+  start_T_last_ = start_T_last_ * step;
+  last_ns_ = s.t_ns;
+  odom_T_last_ = s.odom_T_body;
+}
+
+RelativeMotion IncrementComposer::Result() const {
+  RelativeMotion m;
+  m.i_T_j = odom_T_start_.inverse() * odom_T_last_;
+  m.path_length_m = path_length_m_;
+  m.rotation_rad = rotation_rad_;
+  const double D = path_length_m_;
+  const double A = rotation_rad_;
+  if (!any_covariance_) {
+    // Drift is systematic: σ grows with the interval's distance and angle.
+    const double var_t = trans_floor_m_ * trans_floor_m_ + std::pow(trans_per_m_ * D, 2);
+    const double var_r = rot_floor_rad_ * rot_floor_rad_ + std::pow(rot_per_rad_ * A, 2) +
+                         std::pow(rot_per_m_ * D, 2);
+    m.covariance.setZero();
+    m.covariance.diagonal() << var_t, var_t, var_t, var_r, var_r, var_r;
+    return m;
+  }
+  // Floors keep the information bounded for a robot standing still.
+  Matrix6d cov = covariance_;
+  for (int k = 0; k < 3; ++k) {
+    cov(k, k) += trans_floor_m_ * trans_floor_m_;
+    cov(k + 3, k + 3) += rot_floor_rad_ * rot_floor_rad_;
+  }
+  m.covariance = 0.5 * (cov + cov.transpose());
+  return m;
+}
+
 std::optional<RelativeMotion> OdometryBuffer::Compose(int64_t t_a, int64_t t_b,
                                                       const EstimatorOptions& o) const {
   auto cmp = [](const OdometrySample& s, int64_t t) { return s.t_ns < t; };
@@ -57,57 +118,9 @@ std::optional<RelativeMotion> OdometryBuffer::Compose(int64_t t_a, int64_t t_b,
       ib < ia) {
     return std::nullopt;
   }
-  RelativeMotion m;
-  m.i_T_j = ia->odom_T_body.inverse() * ib->odom_T_body;
-  bool any_covariance = false;
-  for (auto it = ia + 1; it <= ib; ++it) {
-    const Eigen::Isometry3d step = (it - 1)->odom_T_body.inverse() * it->odom_T_body;
-    m.path_length_m += step.translation().norm();
-    m.rotation_rad += RotationAngle(step.linear());
-    any_covariance = any_covariance || it->increment_covariance.has_value();
-  }
-  const double D = m.path_length_m;
-  const double A = m.rotation_rad;
-  const double var_t = o.odom_sigma_trans_floor_m * o.odom_sigma_trans_floor_m +
-                       std::pow(o.odom_sigma_trans_per_m * D, 2);
-  const double var_r = o.odom_sigma_rot_floor_rad * o.odom_sigma_rot_floor_rad +
-                       std::pow(o.odom_sigma_rot_per_rad * A, 2) +
-                       std::pow(o.odom_sigma_rot_per_m * D, 2);
-  if (!any_covariance) {
-    m.covariance.setZero();
-    m.covariance.diagonal() << var_t, var_t, var_t, var_r, var_r, var_r;
-    return m;
-  }
-  // Propagate the per-sample covariances; a sample without one gets the
-  // configured sigmas of its own motion (no floor: the floor is per interval).
-  Matrix6d cov = Matrix6d::Zero();
-  Eigen::Isometry3d acc = Eigen::Isometry3d::Identity();
-  for (auto it = ia + 1; it <= ib; ++it) {
-    const Eigen::Isometry3d step = (it - 1)->odom_T_body.inverse() * it->odom_T_body;
-    Matrix6d step_cov;
-    if (it->increment_covariance && it->increment_covariance->allFinite()) {
-      step_cov = *it->increment_covariance;
-    } else {
-      const double d = step.translation().norm();
-      const double a = RotationAngle(step.linear());
-      const double vt = std::pow(o.odom_sigma_trans_per_m * d, 2);
-      const double vr = std::pow(o.odom_sigma_rot_per_rad * a, 2) +
-                        std::pow(o.odom_sigma_rot_per_m * d, 2);
-      step_cov.setZero();
-      step_cov.diagonal() << vt, vt, vt, vr, vr, vr;
-    }
-    Matrix6d next;
-    ComposeCovariance(acc, step, cov, step_cov, &next);
-    cov = next;
-    acc = acc * step;
-  }
-  // Floors keep the information bounded for a robot standing still.
-  for (int k = 0; k < 3; ++k) {
-    cov(k, k) += o.odom_sigma_trans_floor_m * o.odom_sigma_trans_floor_m;
-    cov(k + 3, k + 3) += o.odom_sigma_rot_floor_rad * o.odom_sigma_rot_floor_rad;
-  }
-  m.covariance = 0.5 * (cov + cov.transpose());
-  return m;
+  IncrementComposer c(*ia, o);
+  for (auto it = ia + 1; it <= ib; ++it) c.Add(*it);
+  return c.Result();
 }
 
 void OdometryBuffer::TrimBefore(int64_t t_ns) {

@@ -31,6 +31,36 @@ struct RelativeMotion {
   double rotation_rad = 0.0;
 };
 
+// Compose's arithmetic one sample at a time (O(1) per sample): the relative
+// motion from a start sample to the last one added, with the same covariance
+// rule (the configured sigmas over the interval when no sample carries a
+// covariance, else per-sample propagation plus the floors). Compose runs
+// through one of these, so both give the same bits for the same samples. The
+// smoother keeps one from its reference keyframe to the newest sample for the
+// published pose's covariance.
+class IncrementComposer {
+ public:
+  IncrementComposer(const OdometrySample& start, const EstimatorOptions& options);
+  // s must be later than the last sample added (not checked).
+  void Add(const OdometrySample& s);
+  int64_t start_ns() const { return start_ns_; }
+  int64_t last_ns() const { return last_ns_; }
+  RelativeMotion Result() const;
+
+ private:
+  // The noise model's coefficients (EstimatorOptions::odom_sigma_*).
+  double trans_per_m_, rot_per_rad_, rot_per_m_, trans_floor_m_, rot_floor_rad_;
+  int64_t start_ns_ = 0;
+  int64_t last_ns_ = 0;
+  Eigen::Isometry3d odom_T_start_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d odom_T_last_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d start_T_last_ = Eigen::Isometry3d::Identity();  // product of the steps
+  Matrix6d covariance_ = Matrix6d::Zero();  // per-sample propagation, no floors
+  double path_length_m_ = 0.0;
+  double rotation_rad_ = 0.0;
+  bool any_covariance_ = false;
+};
+
 class OdometryBuffer {
  public:
   void Add(const OdometrySample& s) { samples_.push_back(s); }

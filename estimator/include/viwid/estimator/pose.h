@@ -32,6 +32,9 @@ inline Eigen::Isometry3d ToIsometry(const PoseBlock& p) { return ToIsometry(p.da
 // their own instances).
 std::unique_ptr<ceres::Manifold> MakePoseManifold();
 
+// [v]×: Skew(v)·w = v × w.
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v);
+
 // Yaw of a rotation (rotation about world z of the body x axis).
 double Yaw(const Eigen::Matrix3d& R);
 // Wraps an angle to (−π, π].
