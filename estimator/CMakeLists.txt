@@ -10,6 +10,8 @@ add_library(viwid_estimator
   src/odometry_buffer.cc
   src/marginalization.cc
   src/pose.cc
+  src/pose_covariance.cc
+  src/block_covariance.cc
   src/bearing_thinning.cc
   src/ap_initializer.cc
   src/fixed_ray_sigma.cc

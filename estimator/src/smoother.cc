@@ -10,6 +10,7 @@
 
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
+#include "viwid/estimator/pose_covariance.h"
 
 namespace viwid::est {
 namespace {
@@ -84,13 +85,19 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
     res = InputResult::kRejectedOutOfOrder;
   }
   if (result != nullptr) *result = res;
-  if (res != InputResult::kAccepted) return CorrectedPose(sample);
+  if (res != InputResult::kAccepted) {
+    PoseOutput out = CorrectedPose(sample);
+    out.covariance.reset();  // not a sample of the odometry composed: unknown
+    return out;
+  }
 
   odometry_.Add(sample);
   last_odometry_ns_ = sample.t_ns;
   if (keyframes_.empty()) {
     CreateKeyframe(sample);
-    map_T_odom_ = ToIsometry(keyframes_.back().x) * keyframes_.back().odom_T_body.inverse();
+    SetReference(keyframes_.back(), std::nullopt);  // no solve yet: covariance unknown
+  } else if (since_reference_) {
+    since_reference_->Add(sample);
   }
   // Bearings whose time is now covered by odometry.
   while (!pending_.empty() && pending_.front().b.t_ns <= sample.t_ns) {
@@ -119,7 +126,20 @@ void Smoother::AfterKeyframe() {
     UpdateDormancy(keyframes_.back().t_ns);
   }
   const Keyframe& kf = keyframes_.back();
+  SetReference(kf, solved_newest_id_ == kf.id ? solved_newest_cov_ : std::nullopt);
+}
+
+void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov) {
   map_T_odom_ = ToIsometry(kf.x) * kf.odom_T_body.inverse();
+  reference_cov_.reset();
+  if (tangent_cov) {
+    const Matrix6d J = TangentToBodyJacobian(kf.x.data());
+    reference_cov_ = UsableCovariance(J * (*tangent_cov) * J.transpose());
+  }
+  OdometrySample start;
+  start.t_ns = kf.t_ns;
+  start.odom_T_body = kf.odom_T_body;
+  since_reference_.emplace(start, options_);
 }
 
 bool Smoother::WindowTooLong(size_t first) const {
@@ -231,6 +251,19 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
   out.map_T_odom = map_T_odom_;
   out.map_T_body = map_T_odom_ * sample.odom_T_body;
   out.initialized = !keyframes_.empty();
+  // The reference keyframe's covariance carried along the odometry since it
+  // to this sample: the newest sample added (AddOdometry's answer) or one
+  // after it (the daemon publishes before adding); older ones: unknown.
+  if (reference_cov_ && since_reference_ && IsValidIsometry(sample.odom_T_body) &&
+      sample.t_ns >= since_reference_->last_ns()) {
+    if (sample.t_ns == since_reference_->last_ns()) {
+      out.covariance = PublishedPoseCovariance(*reference_cov_, since_reference_->Result());
+    } else {
+      IncrementComposer c = *since_reference_;
+      c.Add(sample);
+      out.covariance = PublishedPoseCovariance(*reference_cov_, c.Result());
+    }
+  }
   out.degraded = degraded_;
   uint32_t active = 0;
   for (const ApTrack& ap : aps_) active += ap.state == ApState::kActive ? 1 : 0;
@@ -267,6 +300,10 @@ void Smoother::Reset(bool keep_map) {
   prior_ = MarginalPrior();
   anchor_keyframe_id_ = -1;
   map_T_odom_ = Eigen::Isometry3d::Identity();
+  solved_newest_cov_.reset();
+  solved_newest_id_ = -1;
+  reference_cov_.reset();
+  since_reference_.reset();
   last_odometry_ns_ = 0;
   degraded_ = false;
   marg_log_.clear();

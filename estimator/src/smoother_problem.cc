@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "viwid/estimator/bearing_thinning.h"
+#include "viwid/estimator/block_covariance.h"
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
@@ -229,6 +230,25 @@ void Smoother::Solve(int max_iterations) {
   stats_.last_solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ap_cov_valid_ = false;
+  // The published pose's covariance: the newest keyframe's marginal, on this
+  // problem while it is alive (block_covariance.h; it only evaluates, the
+  // estimate is not touched). Not after a failed solve.
+  solved_newest_id_ = keyframes_.back().id;
+  solved_newest_cov_.reset();
+  if (ok && options_.pose_covariance) {
+    // Elimination order: poses oldest first, the APs (and biases), the newest pose.
+    std::vector<double*> order;
+    for (size_t i = 0; i + 1 < keyframes_.size(); ++i) order.push_back(keyframes_[i].x.data());
+    for (ApTrack& ap : aps_) {
+      if (ap.state != ApState::kActive) continue;
+      order.push_back(ap.x.data());
+      if (options_.ap_bias_sigma_rad > 0.0) order.push_back(&ap.bias);
+    }
+    order.push_back(keyframes_.back().x.data());
+    if (std::optional<Eigen::MatrixXd> c = LastBlockMarginalCovariance(&problem, order)) {
+      solved_newest_cov_ = Matrix6d(*c);
+    }
+  }
 }
 
 bool Smoother::AmbiguityDecided(const ApTrack& ap) const {

@@ -8,6 +8,7 @@ set(VIWID_EST_TESTS
   dormancy_test
   estimator_smoke_test
   fixed_ray_sigma_test
+  pose_covariance_test
 )
 foreach(t ${VIWID_EST_TESTS})
   add_executable(est_${t} ${t}.cc)
@@ -24,7 +25,7 @@ endif()
 
 # Tests on simulated runs (need the scenario simulator).
 if(TARGET viwid_est_testkit)
-  foreach(t nonlinear_test)
+  foreach(t nonlinear_test pose_covariance_sim_test)
     add_executable(est_${t} ${t}.cc)
     target_link_libraries(est_${t} PRIVATE viwid_est_testkit GTest::gtest_main viwid_warnings)
     gtest_discover_tests(est_${t} DISCOVERY_TIMEOUT 60)

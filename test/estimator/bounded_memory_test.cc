@@ -17,6 +17,10 @@ TEST(BoundedMemory, HundredThousandKeyframesKeepTheProblemSizeConstant) {
   o.max_keyframes = 4;
   o.keyframe_interval_s = 0.1;
   o.max_iterations = 1;
+  // The pose covariance keeps no state across solves beyond fixed-size
+  // matrices; at one iteration on 4 keyframes it would be ~45% of the
+  // test's time (13.7 → 24.5 s).
+  o.pose_covariance = false;
   EstimatorTuning tu;
   tu.max_fixed_rays_per_ap = 16;
   tu.maturity_min_age_s = 1.0;

@@ -49,6 +49,11 @@ struct EstimatorOptions {
   uint32_t max_iterations = 5;
   double max_solve_time_s = 1.0;
   uint32_t num_threads = 1;
+  // PoseOutput::covariance: the newest keyframe's marginal after each solve
+  // (one more Jacobian evaluation and a sparse Cholesky: ~25% more CPU per
+  // keyframe update, docs/estimator.md) carried along the odometry since.
+  // false: the covariance stays unset ("unknown").
+  bool pose_covariance = true;
   // Batch mode (reference only): nothing is ever marginalized.
   bool batch = false;
 };

@@ -196,6 +196,10 @@ class Smoother {
   // deficient problem).
   bool WithWindowCovariance(const std::vector<const double*>& blocks,
                             const std::function<void(const ceres::Covariance&)>& read) const;
+  // map_T_odom_ from keyframe kf, and the published covariance's reference:
+  // kf's covariance (tangent, from the solve; nullopt: unknown) in the body
+  // convention and the odometry composed since kf.
+  void SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov);
   // The bias's prior as a factor (mean and σ from the ApTrack or the options).
   ceres::CostFunction* BiasPrior(const ApTrack& ap) const;
 
@@ -217,6 +221,14 @@ class Smoother {
   std::vector<std::pair<int64_t, Eigen::Isometry3d>> marg_poses_;
 
   Eigen::Isometry3d map_T_odom_ = Eigen::Isometry3d::Identity();
+  // The published covariance (pose_covariance.h): the newest keyframe's
+  // tangent covariance from the last solve (with its keyframe id), and the
+  // reference keyframe of map_T_odom_: its body-frame covariance and the
+  // odometry since it (O(1) per sample).
+  std::optional<Matrix6d> solved_newest_cov_;
+  int64_t solved_newest_id_ = -1;
+  std::optional<Matrix6d> reference_cov_;
+  std::optional<IncrementComposer> since_reference_;
   int64_t last_odometry_ns_ = 0;
   int64_t last_bearing_ns_ = 0;
   bool degraded_ = false;

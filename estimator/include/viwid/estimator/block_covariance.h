@@ -1,0 +1,37 @@
+// The marginal covariance of ONE parameter block of a Ceres problem, cheaply.
+//
+// What ceres::Covariance gives for that block, computed from the Jacobian J
+// at the current parameter values (Problem::Evaluate: tangent space, robust
+// losses applied, as ceres::Covariance does) by a sparse Cholesky of
+// H = JᵀJ in the caller's elimination order with the block LAST: with
+// H = L·Lᵀ, L = [L₁₁ 0; L₂₁ L₂₂], the Schur complement of the other blocks is
+// H₂₂ − H₂₁H₁₁⁻¹H₁₂ = L₂₂L₂₂ᵀ, and the block's marginal covariance is its
+// inverse. For the smoother's window (a chain of poses) the order "poses
+// oldest first, then the APs, the newest pose last" fills little:
+// eliminating pose k only links pose k+1 with the APs pose k saw.
+// Measured on the latency bench (20 s window, 8 APs, CPU per keyframe
+// update): +0.85 ms over no covariance (3.57 → 4.42 ms), against +1.5 ms
+// (→ 5.06 ms) for ceres::Covariance (SPARSE_QR) on the same live problem,
+// whose QR, ordering and sparsity bookkeeping dominate. Of ours, the
+// Jacobian evaluation is about half, JᵀJ and the Cholesky the rest.
+#pragma once
+
+#include <ceres/problem.h>
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace viwid::est {
+
+// Tangent-space covariance of the last block of `order` (tangent size²).
+// `order` lists every parameter block of the problem that is not held
+// constant, each once, in elimination order (the order only changes the
+// cost). nullopt when `order` does not match the problem, the evaluation
+// fails or is not finite, or H is numerically rank deficient (a Cholesky
+// pivot² ≤ max(1e-12, 1e-13 × the largest): some direction is not
+// observed). Only evaluates the problem; nothing is modified.
+std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
+                                                           const std::vector<double*>& order);
+
+}  // namespace viwid::est

@@ -1,0 +1,63 @@
+#include "viwid/estimator/block_covariance.h"
+
+#include <ceres/crs_matrix.h>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace viwid::est {
+
+std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
+                                                           const std::vector<double*>& order) {
+  // A block left out would silently be held constant by Evaluate: refuse.
+  int variable = 0;
+  {
+    std::vector<double*> all;
+    problem->GetParameterBlocks(&all);
+    for (double* b : all) variable += problem->IsParameterBlockConstant(b) ? 0 : 1;
+  }
+  const std::set<double*> distinct(order.begin(), order.end());
+  if (order.empty() || static_cast<int>(distinct.size()) != variable ||
+      static_cast<int>(order.size()) != variable) {
+    return std::nullopt;
+  }
+  for (double* b : order) {
+    if (!problem->HasParameterBlock(b) || problem->IsParameterBlockConstant(b)) return std::nullopt;
+  }
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = order;
+  ceres::CRSMatrix crs;
+  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
+  const int n = crs.num_cols;
+  const int size = problem->ParameterBlockTangentSize(order.back());
+  if (size <= 0 || n < size ||
+      !std::all_of(crs.values.begin(), crs.values.end(), [](double v) { return std::isfinite(v); })) {
+    return std::nullopt;
+  }
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> J(
+      crs.num_rows, n, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
+      crs.values.data());
+  // Column-major first: the product of two column-major matrices was the
+  // fastest of the forms tried (~2× the product with the row-major map).
+  const Eigen::SparseMatrix<double> Jc = J;
+  const Eigen::SparseMatrix<double> H = Jc.transpose() * Jc;
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> llt(H);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::SparseMatrix<double> L = llt.matrixL();
+  const Eigen::VectorXd pivots = L.diagonal().cwiseAbs2();
+  const double threshold = std::max(1e-12, 1e-13 * pivots.maxCoeff());
+  if (!(pivots.minCoeff() > threshold)) return std::nullopt;
+  // L₂₂: the dense lower triangle of the last `size` columns.
+  const Eigen::MatrixXd L22 = Eigen::MatrixXd(L.bottomRightCorner(size, size));
+  const Eigen::MatrixXd L22inv =
+      L22.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(size, size));
+  Eigen::MatrixXd cov = L22inv.transpose() * L22inv;  // (L₂₂L₂₂ᵀ)⁻¹
+  cov = 0.5 * (cov + cov.transpose());
+  if (!cov.allFinite()) return std::nullopt;
+  return cov;
+}
+
+}  // namespace viwid::est
