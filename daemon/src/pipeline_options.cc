@@ -42,6 +42,7 @@ est::EstimatorOptions ToEstimatorOptions(const v1::EstimatorConfig& c) {
   o.max_iterations = c.max_iterations();
   o.max_solve_time_s = c.max_solve_time_s();
   o.num_threads = std::max<uint32_t>(1, c.num_threads());
+  o.pose_covariance = c.pose_covariance();
   return o;
 }
 

@@ -1,7 +1,7 @@
 // End to end: a simulated run (odometry + raw CSI) replayed into a real viwidd
 // over ipc sockets; the corrected poses arrive one per odometry message and
-// beat odometry alone, and they equal the in-process Pipeline's (what
-// `viwid run` computes) for the same input order.
+// beat odometry alone, carry their 6x6 covariance, and they equal the
+// in-process Pipeline's (what `viwid run` computes) for the same input order.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,13 +45,25 @@ void CheckCsiRun(double duration_s, const std::string& extra_config) {
   ASSERT_EQ(poses.size(), feed.num_odometry);
   std::map<int64_t, Eigen::Isometry3d> estimate;
   int64_t previous = 0;
+  size_t with_covariance = 0;
   for (const auto& p : poses) {
     EXPECT_GT(p.timestamp_ns(), previous);
     previous = p.timestamp_ns();
     EXPECT_EQ(feed.truth.count(p.timestamp_ns()), 1u);
     EXPECT_GT(p.latency_ns(), 0);
     estimate[p.timestamp_ns()] = ToIsometry(p.pose());
+    // 6x6 once the first solve ran (estimator.pose_covariance, on by default),
+    // empty ("unknown") before.
+    if (p.covariance_size() == 0) continue;
+    ASSERT_EQ(p.covariance_size(), 36);
+    ++with_covariance;
+    for (int r = 0; r < 6; ++r) {
+      EXPECT_GT(p.covariance(r * 6 + r), 0.0);
+      for (int c = 0; c < 6; ++c) EXPECT_EQ(p.covariance(r * 6 + c), p.covariance(c * 6 + r));
+    }
   }
+  EXPECT_GT(with_covariance, poses.size() * 9 / 10);
+  EXPECT_EQ(poses.back().covariance_size(), 36);
   const XyErrors est = CompareXy(estimate, feed.truth);
   const XyErrors odo = CompareXy(feed.odometry, feed.truth);
   std::cout << "daemon XY error median " << est.median << " m, p90 " << est.p90
@@ -81,7 +93,7 @@ void CheckCsiRun(double duration_s, const std::string& extra_config) {
   ASSERT_NE(pipeline, nullptr) << error;
   PipelineOutput out;
   size_t i = 0;
-  double max_diff = 0.0;
+  double max_diff = 0.0, max_cov_diff = 0.0;
   for (const auto& e : feed.envelopes) {
     out.Clear();
     pipeline->Process(e, &out);
@@ -90,11 +102,15 @@ void CheckCsiRun(double duration_s, const std::string& extra_config) {
       ASSERT_EQ(p.timestamp_ns(), poses[i].timestamp_ns());
       const Eigen::Isometry3d a = ToIsometry(p.pose()), b = ToIsometry(poses[i].pose());
       max_diff = std::max(max_diff, (a.translation() - b.translation()).norm());
+      ASSERT_EQ(p.covariance_size(), poses[i].covariance_size());
+      for (int k = 0; k < p.covariance_size(); ++k)
+        max_cov_diff = std::max(max_cov_diff, std::abs(p.covariance(k) - poses[i].covariance(k)));
       ++i;
     }
   }
   EXPECT_EQ(i, poses.size());
   EXPECT_LT(max_diff, 1e-9);
+  EXPECT_LT(max_cov_diff, 1e-12);  // m², rad²: the same covariances too
 }
 
 TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) { CheckCsiRun(120, ""); }

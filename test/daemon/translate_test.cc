@@ -107,6 +107,7 @@ TEST(PipelineOptions, DefaultsCopyEveryCoreField) {
   v1::DaemonConfig config = io::DefaultDaemonConfig();
   config.mutable_estimator()->set_window_s(33);
   config.mutable_estimator()->set_loss(v1::EstimatorConfig::CAUCHY);
+  config.mutable_estimator()->set_pose_covariance(false);
   config.mutable_frontend()->set_min_rssi_dbm(-70);
   config.mutable_frontend()->set_max_aps(17);
   config.mutable_limits()->set_reorder_lateness_s(0.25);
@@ -117,6 +118,7 @@ TEST(PipelineOptions, DefaultsCopyEveryCoreField) {
   ASSERT_TRUE(MakePipelineOptions(config, &o, &error)) << error;
   EXPECT_EQ(o.estimator.window_s, 33);
   EXPECT_EQ(o.estimator.loss, est::RobustLoss::kCauchy);
+  EXPECT_FALSE(o.estimator.pose_covariance);
   EXPECT_EQ(o.frontend.min_rssi_dbm, -70);
   EXPECT_EQ(o.frontend.max_transmitters, 17);
   EXPECT_EQ(o.ordering.lateness_ns, 250'000'000);
@@ -125,6 +127,9 @@ TEST(PipelineOptions, DefaultsCopyEveryCoreField) {
   const Eigen::Vector3d x_in_body = o.estimator.body_T_array * Eigen::Vector3d::UnitX();
   EXPECT_NEAR((x_in_body - Eigen::Vector3d(0.1, 1, 0)).norm(), 0, 1e-12);
   EXPECT_TRUE(o.array.body_T_array.isApprox(o.estimator.body_T_array));
+  PipelineOptions defaults;
+  ASSERT_TRUE(MakePipelineOptions(io::DefaultDaemonConfig(), &defaults, &error)) << error;
+  EXPECT_TRUE(defaults.estimator.pose_covariance);  // on unless configured off
 }
 
 TEST(PipelineOptions, ArrayLayouts) {
