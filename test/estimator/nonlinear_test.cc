@@ -15,6 +15,15 @@ namespace {
 using testing::RunResult;
 using testing::RunScenario;
 
+// The run's options without the published pose covariance: these tests
+// read only the poses, which it does not change (PublishedCovariance.*),
+// and it would add ~30% to their time.
+EstimatorOptions AccuracyOptions(const sim::SimulatedRun& run) {
+  EstimatorOptions o = testing::OptionsFor(run);
+  o.pose_covariance = false;
+  return o;
+}
+
 // Benign bearings (Gaussian core, no bias, no bad stretches): the smoother's
 // nonlinear machinery against the batch optimum without the robust parts
 // dominating.
@@ -30,7 +39,7 @@ sim::ScenarioConfig CleanOffice(double duration_s, uint64_t seed) {
 
 TEST(Nonlinear, FixedLagStaysWithinTenPercentOfBatchAndApsConverge) {
   const sim::SimulatedRun run = sim::Simulate(CleanOffice(600.0, 3));
-  EstimatorOptions o = testing::OptionsFor(run);
+  EstimatorOptions o = AccuracyOptions(run);
   // Clean data: the plain model (no bias parameter, Huber) at the true σ.
   o.bearing_sigma_rad = 0.06;
   o.loss = RobustLoss::kHuber;
@@ -60,7 +69,7 @@ TEST(Nonlinear, DesignSixOutliersStayBoundedAndNeverEnterThePriorAtFullWeight) {
   // DESIGN §6 statistics: heavy tails, correlated bad stretches, per-AP bias.
   sim::ScenarioConfig c = sim::OfficeScenario(sim::OdometryKind::kVioLike, 420.0, 2);
   const sim::SimulatedRun run = sim::Simulate(c);
-  EstimatorOptions o = testing::OptionsFor(run);
+  EstimatorOptions o = AccuracyOptions(run);
   EstimatorTuning tu;
   tu.log_marginalized_bearings = true;
   Estimator est(o, tu);
@@ -130,7 +139,7 @@ std::vector<ApEstimate> TrueMap(const sim::SimulatedRun& run) {
 
 RunResult RunWithMap(const sim::SimulatedRun& run) {
   // RunScenario with a loaded map: the same feed, APs known from the start.
-  EstimatorOptions o = testing::OptionsFor(run);
+  EstimatorOptions o = AccuracyOptions(run);
   Estimator est(o);
   est.LoadApMap(TrueMap(run));
   std::vector<Eigen::Isometry3d> truth, online;
@@ -179,8 +188,8 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 //   est_nonlinear_test --gtest_also_run_disabled_tests --gtest_filter='*LinearArrayWithMirrored*'
 TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArray) {
   const ArrayPair p = SamePathBothArrays(600.0, 1);
-  const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
-  const RunResult rl = RunScenario(p.linear, testing::OptionsFor(p.linear), EstimatorTuning());
+  const RunResult rs = RunScenario(p.square, AccuracyOptions(p.square), EstimatorTuning());
+  const RunResult rl = RunScenario(p.linear, AccuracyOptions(p.linear), EstimatorTuning());
   std::printf("online median: square %.3f m, linear %.3f m (odometry %.3f m)\n",
               rs.online.median_xy_m, rl.online.median_xy_m, rs.odometry.median_xy_m);
   EXPECT_LE(rl.online.median_xy_m, 1.5 * rs.online.median_xy_m);
@@ -205,8 +214,8 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverF
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const ArrayPair p = SamePathBothArrays(600.0, seed);
     ASSERT_GT(p.mirrored, 0);
-    const RunResult rs = RunScenario(p.square, testing::OptionsFor(p.square), EstimatorTuning());
-    const RunResult rl = RunScenario(p.linear, testing::OptionsFor(p.linear), EstimatorTuning());
+    const RunResult rs = RunScenario(p.square, AccuracyOptions(p.square), EstimatorTuning());
+    const RunResult rl = RunScenario(p.linear, AccuracyOptions(p.linear), EstimatorTuning());
     std::printf("seed %d: square %.3f / %.3f m, linear %.3f / %.3f m (odometry %.3f / %.3f m)\n",
                 static_cast<int>(seed), rs.online.median_xy_m, rs.online.p90_xy_m,
                 rl.online.median_xy_m, rl.online.p90_xy_m, rs.odometry.median_xy_m,
