@@ -51,7 +51,12 @@ struct PoseOutput {
   int64_t t_ns = 0;
   Eigen::Isometry3d map_T_body = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d map_T_odom = Eigen::Isometry3d::Identity();
-  std::optional<Matrix6d> covariance;  // body-frame perturbation, when known
+  // (x, y, z, rot_x, rot_y, rot_z) of the body-frame perturbation
+  // map_T_body · Exp([ρ; θ]) (ρ m, θ rad full-angle rotation vector, both in
+  // the body frame; pose_covariance.h). Unset = unknown: before the first
+  // solve, after a failed one, for a refused sample, or with
+  // EstimatorOptions::pose_covariance off.
+  std::optional<Matrix6d> covariance;
   bool initialized = false;      // false: odometry passed through (no estimate yet)
   bool wifi_corrected = false;   // APs constrain the current window
   bool degraded = false;         // last solve failed; last good state in use
