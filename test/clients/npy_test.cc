@@ -15,7 +15,7 @@ namespace {
 using testing::Bytes;
 using testing::MakeNpy;
 
-std::string ErrorOf(const std::string& bytes) {
+std::string NpyErrorOf(const std::string& bytes) {
   try {
     ParseNpy(bytes, "H.npy");
   } catch (const InputError& e) {
@@ -52,16 +52,16 @@ TEST(Npy, ParsesNumericAndStringKinds) {
 
 TEST(Npy, RefusesWhatItCannotTrust) {
   const std::string data = Bytes(std::vector<double>{1, 2, 3});
-  EXPECT_NE(ErrorOf("not numpy at all").find("bad magic"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("<f8", {4}, data)).find("need 32"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("|O", {3}, data)).find("unsupported dtype"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy(">f8", {3}, data)).find("little-endian"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("<f8", {3}, data, true)).find("Fortran"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("<f8", {3}, data).substr(0, 12)).find("truncated"), std::string::npos);
+  EXPECT_NE(NpyErrorOf("not numpy at all").find("bad magic"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy("<f8", {4}, data)).find("need 32"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy("|O", {3}, data)).find("unsupported dtype"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy(">f8", {3}, data)).find("little-endian"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy("<f8", {3}, data, true)).find("Fortran"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy("<f8", {3}, data).substr(0, 12)).find("truncated"), std::string::npos);
   std::string bad_header = MakeNpy("<f8", {3}, data);
   bad_header.replace(bad_header.find("'shape'"), 7, "'shope'");
-  EXPECT_NE(ErrorOf(bad_header).find("unknown header key"), std::string::npos);
-  EXPECT_NE(ErrorOf(MakeNpy("<f8", {100000000000000, 100000000000000}, data)).find("too large"),
+  EXPECT_NE(NpyErrorOf(bad_header).find("unknown header key"), std::string::npos);
+  EXPECT_NE(NpyErrorOf(MakeNpy("<f8", {100000000000000, 100000000000000}, data)).find("too large"),
             std::string::npos);
 }
 

@@ -14,13 +14,13 @@
 namespace viwid::io {
 namespace {
 
-constexpr int64_t kT0 = INT64_C(1700000000000000000);  // 2023-11-14
+constexpr int64_t kValidateT0 = INT64_C(1700000000000000000);  // 2023-11-14
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 v1::CsiPacket GoodCsi() {
   v1::CsiPacket m;
-  m.set_timestamp_ns(kT0);
+  m.set_timestamp_ns(kValidateT0);
   m.set_transmitter_mac("aa:bb:cc:dd:ee:ff");
   m.set_channel(42);
   m.set_bandwidth(v1::BANDWIDTH_80MHZ);
@@ -35,7 +35,7 @@ v1::CsiPacket GoodCsi() {
 
 v1::Bearing GoodBearing() {
   v1::Bearing m;
-  m.set_timestamp_ns(kT0);
+  m.set_timestamp_ns(kValidateT0);
   m.set_ap_mac("aa:bb:cc:dd:ee:ff");
   m.set_azimuth_rad(1.0);
   m.set_sigma_rad(0.07);
@@ -46,7 +46,7 @@ v1::Bearing GoodBearing() {
 
 v1::Odometry GoodOdometry() {
   v1::Odometry m;
-  m.set_timestamp_ns(kT0);
+  m.set_timestamp_ns(kValidateT0);
   m.mutable_pose()->mutable_position()->set_x(3.0);
   auto* q = m.mutable_pose()->mutable_orientation();
   q->set_z(std::sin(0.25));

@@ -230,7 +230,6 @@ class Smoother {
   std::optional<Matrix6d> reference_cov_;
   std::optional<IncrementComposer> since_reference_;
   int64_t last_odometry_ns_ = 0;
-  int64_t last_bearing_ns_ = 0;
   bool degraded_ = false;
   struct InternalStats : EstimatorStats {
     uint64_t aps_demoted = 0;
