@@ -3,7 +3,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
-#include <thread>
+#include <chrono>
 
 #include "viwid/io/validate.h"
 #include "zap_handler.h"
@@ -13,8 +13,6 @@ namespace viwid::daemon {
 namespace {
 
 constexpr auto kReceiveTimeout = std::chrono::milliseconds(100);
-// With coalescing: messages taken per wake-up before the pause.
-constexpr int kBatch = 256;
 // The connection monitor is looked at no more often than this while input
 // flows (and after every idle receive timeout): each look is a zero-timeout
 // poll, two system calls, which once per wake-up (hundreds per second with CSI)
@@ -91,9 +89,7 @@ class Ingest {
       : rt_(rt),
         socket_(std::move(socket)),
         monitor_(rt, socket_),
-        max_bytes_(rt->config.limits().max_message_bytes()),
-        coalesce_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            std::chrono::duration<double, std::milli>(rt->config.limits().ingest_coalesce_ms()))) {}
+        max_bytes_(rt->config.limits().max_message_bytes()) {}
 
   void Run() {
     NameThisThread("viwid-ingest");
@@ -111,30 +107,17 @@ class Ingest {
         monitor_.Poll();
         next_monitor = now + kMonitorPeriod;
       }
-      odometry_in_batch_ = false;
-      idle = !ReceiveOne(zmq::recv_flags::none);
-      if (idle || coalesce_.count() == 0) continue;
-      // Coalescing: take what is already queued, then, if nothing of it woke
-      // the estimator, let what arrives next wait a little and share one
-      // wake-up (limits.ingest_coalesce_ms).
-      // A full batch means input is backing up: no pause then, or ingest
-      // would be capped at kBatch messages per pause and odometry behind
-      // them would wait longer than the configured delay.
-      int taken = 0;
-      while (taken < kBatch && !rt_->stop_ingest.load() && ReceiveOne(zmq::recv_flags::dontwait)) {
-        ++taken;
-      }
-      if (!odometry_in_batch_ && taken < kBatch) std::this_thread::sleep_for(coalesce_);
+      idle = !ReceiveOne();
     }
   }
 
  private:
-  // false when nothing came (nothing waiting, or the receive timeout).
-  bool ReceiveOne(zmq::recv_flags flags) {
+  // Waits up to kReceiveTimeout for one message; false when none came.
+  bool ReceiveOne() {
     zmq::message_t msg;
     zmq::recv_result_t got;
     try {
-      got = socket_.recv(msg, flags);
+      got = socket_.recv(msg, zmq::recv_flags::none);
     } catch (const zmq::error_t& e) {
       if (e.num() != EINTR) LOG(ERROR) << "ingest: recv failed: " << e.what();
       return false;
@@ -172,7 +155,6 @@ class Ingest {
       return true;
     }
     rt_->counters.received.Add(kind);
-    odometry_in_batch_ = odometry_in_batch_ || !low_priority;
     return true;
   }
 
@@ -193,8 +175,6 @@ class Ingest {
   zmq::socket_t socket_;
   ConnectionMonitor monitor_;  // after socket_: stops monitoring before the socket closes
   const size_t max_bytes_;
-  const std::chrono::steady_clock::duration coalesce_;
-  bool odometry_in_batch_ = false;  // the current batch queued a high-priority item
 };
 
 }  // namespace

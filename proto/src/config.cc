@@ -221,8 +221,6 @@ void CheckRest(const v1::DaemonConfig& d, Checker* c) {
   c->NonNegative("limits.reorder_lateness_s", l.reorder_lateness_s());
   c->Positive("limits.max_future_s", l.max_future_s());
   c->NonNegative("limits.log_reject_interval_s", l.log_reject_interval_s());
-  c->NonNegative("limits.ingest_coalesce_ms", l.ingest_coalesce_ms());
-  if (l.ingest_coalesce_ms() > 20) c->Fail("limits.ingest_coalesce_ms", "must be <= 20 ms");
   c->Positive("publish.status_interval_s", d.publish().status_interval_s());
   c->Positive("publish.map_interval_s", d.publish().map_interval_s());
 }

@@ -99,11 +99,5 @@ void CheckCsiRun(double duration_s, const std::string& extra_config) {
 
 TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) { CheckCsiRun(120, ""); }
 
-// With the ingest thread pausing after CSI-only batches (fewer wake-ups),
-// nothing is lost, reordered or computed differently.
-TEST(DaemonEndToEnd, CoalescedIngestLosesAndReordersNothing) {
-  CheckCsiRun(120, "limits { ingest_coalesce_ms: 5 }\n");
-}
-
 }  // namespace
 }  // namespace viwid::daemon::testing

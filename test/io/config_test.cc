@@ -91,6 +91,8 @@ TEST(ConfigTest, ErrorsNameLineAndColumn) {
       {"estimator { window_s: 1 window_s: 2 }", "cfg:1:", "window_s"},
       {"limits { max_message_bytes: -5 }", "cfg:1:", "integer"},
       {"\n\nbogus_section { }", "cfg:3:", "bogus_section"},
+      // A removed setting is refused, not ignored (only its number is reserved).
+      {"limits {\n  ingest_coalesce_ms: 5\n}\n", "cfg:2:", "ingest_coalesce_ms"},
       {"estimator { window_s: 1", "cfg:1:", ""},
   };
   for (const Bad& b : cases) {
@@ -160,8 +162,6 @@ TEST(ConfigTest, RangeChecksNameTheField) {
       {"endpoints { curve_allowed_clients_dir: \"/clients\" }", "endpoints"},
       {"limits { max_message_bytes: 10 }", "limits.max_message_bytes"},
       {"limits { queue_capacity: 0 }", "limits.queue_capacity"},
-      {"limits { ingest_coalesce_ms: -1 }", "limits.ingest_coalesce_ms"},
-      {"limits { ingest_coalesce_ms: 20.5 }", "limits.ingest_coalesce_ms"},
       {"publish { map_interval_s: 0 }", "publish.map_interval_s"},
       {"persistence { checkpoint_interval_s: 0 }", "persistence.checkpoint_interval_s"},
   };
