@@ -75,15 +75,10 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       #   in the normal suite, several minutes under ASan), and an accuracy
       #   ratio like the two above; its code paths run in the other Nonlinear
       #   tests, which stay.
-      # - DaemonEndToEnd.CoalescedIngest...: the off-by-default coalescing
-      #   option on the CSI run that DaemonEndToEnd.CsiRun... already runs
-      #   here (~60 s under ASan); the TSan run keeps it (its risk is
-      #   threading).
       ASAN_SKIP='clients\.install_find_package|DaemonLoad\.FloodIsCounted'
       ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
       ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
       ASAN_SKIP+='|Nonlinear\.LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns'
-      ASAN_SKIP+='|DaemonEndToEnd\.CoalescedIngestLosesAndReordersNothing'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
         --timeout 900 -LE fuzz -E "$ASAN_SKIP"
     fi
