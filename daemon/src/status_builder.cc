@@ -43,6 +43,7 @@ v1::Status BuildStatus(const Runtime& rt) {
   other["estimator/bearings_gated_total"] = e.stats.bearings_gated;
   other["estimator/parameter_blocks"] = e.stats.num_parameter_blocks;
   other["estimator/residual_blocks"] = e.stats.num_residual_blocks;
+  other["estimator/pose_covariance_unavailable_total"] = e.stats.pose_covariance_unavailable;
 
   const PersistenceHealth p = rt.shared.Persistence();
   s.set_state_dir(p.state_dir);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <unordered_set>
 
 #include "viwid/estimator/bearing_thinning.h"
 #include "viwid/estimator/block_covariance.h"
@@ -236,17 +237,29 @@ void Smoother::Solve(int max_iterations) {
   solved_newest_id_ = keyframes_.back().id;
   solved_newest_cov_.reset();
   if (ok && options_.pose_covariance) {
-    // Elimination order: poses oldest first, the APs (and biases), the newest pose.
+    // Elimination order: poses oldest first, every other block, the newest
+    // pose last. "Every other" comes from the problem itself, not from the
+    // active APs: the marginal prior may still hold a block of an AP that is
+    // no longer active (a failed Marginalize in RemoveApFromPrior or at
+    // dormancy keeps it), and an order that misses it never matches.
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    std::unordered_set<const double*> poses;
+    for (const Keyframe& kf : keyframes_) poses.insert(kf.x.data());
     std::vector<double*> order;
-    for (size_t i = 0; i + 1 < keyframes_.size(); ++i) order.push_back(keyframes_[i].x.data());
-    for (ApTrack& ap : aps_) {
-      if (ap.state != ApState::kActive) continue;
-      order.push_back(ap.x.data());
-      if (options_.ap_bias_sigma_rad > 0.0) order.push_back(&ap.bias);
+    order.reserve(blocks.size());
+    for (size_t i = 0; i + 1 < keyframes_.size(); ++i) {
+      double* x = keyframes_[i].x.data();
+      if (problem.HasParameterBlock(x) && !problem.IsParameterBlockConstant(x)) order.push_back(x);
+    }
+    for (double* b : blocks) {
+      if (poses.count(b) == 0 && !problem.IsParameterBlockConstant(b)) order.push_back(b);
     }
     order.push_back(keyframes_.back().x.data());
     if (std::optional<Eigen::MatrixXd> c = LastBlockMarginalCovariance(&problem, order)) {
       solved_newest_cov_ = Matrix6d(*c);
+    } else {
+      ++stats_.pose_covariance_unavailable;
     }
   }
 }

@@ -42,6 +42,10 @@ struct EstimatorStats {
   uint64_t bearings_accepted = 0;
   uint64_t bearings_gated = 0;
   uint64_t keyframes_marginalized = 0;
+  // Successful solves after which the newest keyframe's covariance could not
+  // be computed (the Jacobian not finite, H rank deficient / not positive
+  // definite): the published covariance is unknown until the next solve.
+  uint64_t pose_covariance_unavailable = 0;
 };
 
 struct EstimatorTuning;  // tuning.h: internal tunables (tests, benchmarks)
