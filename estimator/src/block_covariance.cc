@@ -47,9 +47,16 @@ std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* probl
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> llt(H);
   if (llt.info() != Eigen::Success) return std::nullopt;
   const Eigen::SparseMatrix<double> L = llt.matrixL();
+  // Rank test per pivot against its own diagonal: L_ii² is what is left of
+  // H_ii once the earlier columns are eliminated, so L_ii²/H_ii is the share
+  // of direction i that the others do not already explain — invariant to the
+  // units of each block (a threshold relative to the largest pivot of all of
+  // H refuses a metres-scale pose next to a tightly known block).
   const Eigen::VectorXd pivots = L.diagonal().cwiseAbs2();
-  const double threshold = std::max(1e-12, 1e-13 * pivots.maxCoeff());
-  if (!(pivots.minCoeff() > threshold)) return std::nullopt;
+  const Eigen::VectorXd diagonal = H.diagonal();
+  for (int i = 0; i < n; ++i) {
+    if (!(pivots[i] > 1e-12 * diagonal[i]) || !(diagonal[i] > 0.0)) return std::nullopt;
+  }
   // L₂₂: the dense lower triangle of the last `size` columns.
   const Eigen::MatrixXd L22 = Eigen::MatrixXd(L.bottomRightCorner(size, size));
   const Eigen::MatrixXd L22inv =

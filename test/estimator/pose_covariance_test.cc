@@ -5,6 +5,7 @@
 
 #include <ceres/covariance.h>
 #include <ceres/loss_function.h>
+#include <ceres/normal_prior.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -208,6 +209,39 @@ TEST(BlockCovariance, RefusesAGaugeFreeProblemAndAnIncompleteOrder) {
   order = c.Order(11);
   order[1] = order[0];  // a duplicate
   EXPECT_FALSE(LastBlockMarginalCovariance(c.problem.get(), order).has_value());
+}
+
+// A rank test relative to the largest pivot of H would refuse this: a
+// metres-scale pose next to a block known to 1e-8 (information 1e16, pose
+// pivots ~1, below 1e-13·1e16). The blocks are independent, so the pose's
+// marginal is what it is without the tiny block.
+TEST(BlockCovariance, AcceptsABadlyScaledButWellPosedProblem) {
+  const std::unique_ptr<ceres::Manifold> manifold = MakePoseManifold();
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  const Eigen::Isometry3d T = CirclePose(3.0);
+  PoseBlock pose = ToPoseBlock(T);
+  double tiny = 0.0;
+  const auto build = [&](ceres::Problem* problem, bool with_tiny) {
+    problem->AddParameterBlock(pose.data(), 7, manifold.get());
+    problem->AddResidualBlock(PosePriorFactor::Create(T, Matrix6d::Identity()), nullptr,
+                              pose.data());
+    if (with_tiny) {
+      problem->AddResidualBlock(new ceres::NormalPrior(Eigen::MatrixXd::Constant(1, 1, 1e8),
+                                                       Eigen::VectorXd::Zero(1)),
+                                nullptr, &tiny);
+    }
+  };
+  ceres::Problem alone(po);
+  build(&alone, false);
+  const std::optional<Eigen::MatrixXd> ref = LastBlockMarginalCovariance(&alone, {pose.data()});
+  ASSERT_TRUE(ref.has_value());
+  ceres::Problem both(po);
+  build(&both, true);
+  const std::optional<Eigen::MatrixXd> ours =
+      LastBlockMarginalCovariance(&both, {&tiny, pose.data()});
+  ASSERT_TRUE(ours.has_value());
+  EXPECT_LT((*ours - *ref).norm(), 1e-9 * ref->norm());
 }
 
 bool IsSymmetricPositiveDefinite(const Matrix6d& m) {

@@ -28,9 +28,10 @@ namespace viwid::est {
 // `order` lists every parameter block of the problem that is not held
 // constant, each once, in elimination order (the order only changes the
 // cost). nullopt when `order` does not match the problem, the evaluation
-// fails or is not finite, or H is numerically rank deficient (a Cholesky
-// pivot² ≤ max(1e-12, 1e-13 × the largest): some direction is not
-// observed). Only evaluates the problem; nothing is modified.
+// fails or is not finite, or H is numerically rank deficient / not positive
+// definite (a Cholesky pivot L_ii² ≤ 1e-12 × H_ii: direction i is not
+// observed beyond what the others explain; scale-invariant per block).
+// Only evaluates the problem; nothing is modified.
 std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
                                                            const std::vector<double*>& order);
 
