@@ -303,6 +303,64 @@ TEST(PublishedCovariance, UnknownBeforeTheFirstSolveThenSymmetricPositiveDefinit
   EXPECT_FALSE(stale.covariance.has_value());
 }
 
+// The smoother's wiring: at the keyframe sample right after a solve the
+// published covariance is the NEWEST keyframe's tangent marginal from
+// ceres::Covariance on the window problem, carried to the body frame by
+// J = diag(Rᵀ, 2Rᵀ), plus what the odometry composer gives for an empty
+// interval (its floors; Δ = identity, so no transport). Checked while the
+// window fills: until the first marginalization the window problem after
+// AfterKeyframe is the solve's problem (later, keyframes leaving with their
+// bearings turned into fixed rays change it).
+TEST(PublishedCovariance, IsTheNewestKeyframesWindowMarginalInTheBodyFrame) {
+  const CircleRun run(30.0, true);
+  EstimatorOptions options = run.options;
+  options.window_s = 60.0;  // no marginalization in this run
+  Smoother sm(options, EstimatorTuning());
+  uint64_t solves = 0;
+  int checked = 0;
+  for (size_t k = 0; k < run.odometry.size(); ++k) {
+    const PoseOutput out = sm.AddOdometry(run.odometry[k], nullptr);
+    for (const BearingMeasurement& b : run.bearings[k]) sm.AddBearing(b);
+    const bool solved = sm.Stats().solves != solves;
+    solves = sm.Stats().solves;
+    if (!solved || sm.Stats().keyframes_marginalized > 0 || sm.Stats().num_aps_active == 0) {
+      continue;
+    }
+    const Keyframe& kf = sm.keyframes().back();
+    ASSERT_EQ(kf.t_ns, run.odometry[k].t_ns);  // the sample is the keyframe's
+    ASSERT_TRUE(out.covariance.has_value()) << k;
+    const auto body_marginal = [&](const Keyframe& f) {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> tangent;
+      const double* x = f.x.data();
+      EXPECT_TRUE(sm.WithWindowCovariance({x}, [&](const ceres::Covariance& c) {
+        EXPECT_TRUE(c.GetCovarianceBlockInTangentSpace(x, x, tangent.data()));
+      }));
+      const Eigen::Matrix3d R = ToIsometry(f.x).linear();
+      Matrix6d J = Matrix6d::Zero();
+      J.topLeftCorner<3, 3>() = R.transpose();
+      J.bottomRightCorner<3, 3>() = 2.0 * R.transpose();
+      return Matrix6d(J * Matrix6d(tangent) * J.transpose());
+    };
+    OdometrySample start;
+    start.t_ns = kf.t_ns;
+    start.odom_T_body = kf.odom_T_body;
+    const Matrix6d floors = IncrementComposer(start, options).Result().covariance;
+    const Matrix6d published = *out.covariance - floors;
+    const Matrix6d expected = body_marginal(kf);
+    // Sparse QR on J against our Cholesky of JᵀJ on a window with no
+    // marginal prior (only the first pose anchored): 6e-6 relative with one
+    // AP, up to 7e-4 with three (the conditioning squared). Skipping J is an
+    // O(1) error (R, and 4× on the rotation block); the previous keyframe's
+    // marginal differs by ≥ 2.4% here, and the test checks it can tell.
+    const double tolerance = 2e-3 * expected.norm();
+    EXPECT_LT((published - expected).norm(), tolerance) << k;
+    const Matrix6d previous = body_marginal(sm.keyframes()[sm.keyframes().size() - 2]);
+    EXPECT_GT((published - previous).norm(), 5.0 * tolerance) << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+}
+
 TEST(PublishedCovariance, GrowsWithTheOdometrySinceTheNewestKeyframe) {
   // Odometry only: between two solves every sample moves 2.5 cm further from
   // the keyframe; its position variance must grow at every sample, and the

@@ -136,6 +136,12 @@ class Smoother {
   const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
     return marg_poses_;
   }
+  // ceres::Covariance (sparse QR) over the window problem for the blocks'
+  // own covariances; `read` is called with it while the problem is alive.
+  // False (read not called) when the covariance cannot be computed (rank
+  // deficient problem). Public for the tests' reference covariances.
+  bool WithWindowCovariance(const std::vector<const double*>& blocks,
+                            const std::function<void(const ceres::Covariance&)>& read) const;
   // Forces a solve now (batch references call it once at the end).
   void Solve(int max_iterations = -1);
 
@@ -190,12 +196,6 @@ class Smoother {
   void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
   void UpdateDormancy(int64_t now_ns);
   void ComputeApCovariances() const;
-  // ceres::Covariance (sparse QR) over the window problem for the blocks'
-  // own covariances; `read` is called with it while the problem is alive.
-  // False (read not called) when the covariance cannot be computed (rank
-  // deficient problem).
-  bool WithWindowCovariance(const std::vector<const double*>& blocks,
-                            const std::function<void(const ceres::Covariance&)>& read) const;
   // map_T_odom_ from keyframe kf, and the published covariance's reference:
   // kf's covariance (tangent, from the solve; nullopt: unknown) in the body
   // convention and the odometry composed since kf.
