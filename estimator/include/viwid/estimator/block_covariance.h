@@ -10,7 +10,7 @@
 // oldest first, then the APs, the newest pose last" fills little:
 // eliminating pose k only links pose k+1 with the APs pose k saw.
 // Measured on the latency bench (20 s window, 8 APs, CPU per keyframe
-// update): +0.85 ms over no covariance (3.57 → 4.42 ms), against +1.5 ms
+// update): +0.84 ms over no covariance (3.57 → 4.41 ms, ~24%), against +1.5 ms
 // (→ 5.06 ms) for ceres::Covariance (SPARSE_QR) on the same live problem,
 // whose QR, ordering and sparsity bookkeeping dominate. Of ours, the
 // Jacobian evaluation is about half, JᵀJ and the Cholesky the rest.

@@ -50,8 +50,9 @@ struct EstimatorOptions {
   double max_solve_time_s = 1.0;
   uint32_t num_threads = 1;
   // PoseOutput::covariance: the newest keyframe's marginal after each solve
-  // (one more Jacobian evaluation and a sparse Cholesky: ~25% more CPU per
-  // keyframe update, docs/estimator.md) carried along the odometry since.
+  // (one more Jacobian evaluation and a sparse Cholesky: ~24% more CPU per
+  // keyframe update, 3.57 → 4.41 ms at the defaults, docs/estimator.md)
+  // carried along the odometry since.
   // false: the covariance stays unset ("unknown").
   bool pose_covariance = true;
   // Batch mode (reference only): nothing is ever marginalized.

@@ -54,7 +54,9 @@ struct PoseOutput {
   // (x, y, z, rot_x, rot_y, rot_z) of the body-frame perturbation
   // map_T_body · Exp([ρ; θ]) (ρ m, θ rad full-angle rotation vector, both in
   // the body frame; pose_covariance.h). Unset = unknown: before the first
-  // solve, after a failed one, for a refused sample, or with
+  // solve, after a failed one, for a refused sample, when the marginal is
+  // rank deficient / not positive definite (counted in
+  // EstimatorStats::pose_covariance_unavailable), or with
   // EstimatorOptions::pose_covariance off.
   std::optional<Matrix6d> covariance;
   bool initialized = false;      // false: odometry passed through (no estimate yet)
