@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <unordered_set>
 
 namespace viwid::est {
 
@@ -65,6 +66,28 @@ std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* probl
   cov = 0.5 * (cov + cov.transpose());
   if (!cov.allFinite()) return std::nullopt;
   return cov;
+}
+
+std::vector<double*> PoseChainOrder(ceres::Problem* problem, const std::vector<double*>& poses) {
+  std::vector<double*> blocks;
+  problem->GetParameterBlocks(&blocks);
+  const std::unordered_set<const double*> is_pose(poses.begin(), poses.end());
+  const auto variable = [&](double* b) {
+    return problem->HasParameterBlock(b) && !problem->IsParameterBlockConstant(b);
+  };
+  std::vector<double*> order;
+  // Without the newest pose the last block would be another one's: empty
+  // (LastBlockMarginalCovariance refuses it).
+  if (poses.empty() || !variable(poses.back())) return order;
+  order.reserve(blocks.size());
+  for (size_t i = 0; i + 1 < poses.size(); ++i) {
+    if (variable(poses[i])) order.push_back(poses[i]);
+  }
+  for (double* b : blocks) {
+    if (is_pose.count(b) == 0 && variable(b)) order.push_back(b);
+  }
+  order.push_back(poses.back());
+  return order;
 }
 
 }  // namespace viwid::est

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <unordered_set>
 
 #include "viwid/estimator/bearing_thinning.h"
 #include "viwid/estimator/block_covariance.h"
@@ -242,20 +241,10 @@ void Smoother::Solve(int max_iterations) {
     // active APs: the marginal prior may still hold a block of an AP that is
     // no longer active (a failed Marginalize in RemoveApFromPrior or at
     // dormancy keeps it), and an order that misses it never matches.
-    std::vector<double*> blocks;
-    problem.GetParameterBlocks(&blocks);
-    std::unordered_set<const double*> poses;
-    for (const Keyframe& kf : keyframes_) poses.insert(kf.x.data());
-    std::vector<double*> order;
-    order.reserve(blocks.size());
-    for (size_t i = 0; i + 1 < keyframes_.size(); ++i) {
-      double* x = keyframes_[i].x.data();
-      if (problem.HasParameterBlock(x) && !problem.IsParameterBlockConstant(x)) order.push_back(x);
-    }
-    for (double* b : blocks) {
-      if (poses.count(b) == 0 && !problem.IsParameterBlockConstant(b)) order.push_back(b);
-    }
-    order.push_back(keyframes_.back().x.data());
+    std::vector<double*> poses;
+    poses.reserve(keyframes_.size());
+    for (Keyframe& kf : keyframes_) poses.push_back(kf.x.data());
+    const std::vector<double*> order = PoseChainOrder(&problem, poses);
     if (std::optional<Eigen::MatrixXd> c = LastBlockMarginalCovariance(&problem, order)) {
       solved_newest_cov_ = Matrix6d(*c);
     } else {

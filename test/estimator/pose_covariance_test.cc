@@ -211,6 +211,36 @@ TEST(BlockCovariance, RefusesAGaugeFreeProblemAndAnIncompleteOrder) {
   EXPECT_FALSE(LastBlockMarginalCovariance(c.problem.get(), order).has_value());
 }
 
+// A block the caller does not know of (in the smoother: an AP the marginal
+// prior still references after a failed Marginalize) is in the order taken
+// from the problem, and the marginal is still ceres::Covariance's.
+TEST(BlockCovariance, PoseChainOrderTakesEveryBlockFromTheProblem) {
+  ChainProblem c(true);
+  double stray[2] = {0.5, -0.2};
+  c.problem->AddResidualBlock(new ceres::NormalPrior(Eigen::Matrix2d::Identity() * 10.0,
+                                                     Eigen::Vector2d::Zero()),
+                              nullptr, stray);
+  std::vector<double*> poses;
+  for (PoseBlock& p : c.poses) poses.push_back(p.data());
+  const std::vector<double*> order = PoseChainOrder(c.problem.get(), poses);
+  ASSERT_EQ(order.size(), poses.size() + 2);  // the AP and the stray block
+  EXPECT_EQ(order.back(), poses.back());
+  const std::optional<Eigen::MatrixXd> ours = LastBlockMarginalCovariance(c.problem.get(), order);
+  ASSERT_TRUE(ours.has_value());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance reference(co);
+  const double* x = poses.back();
+  const std::vector<std::pair<const double*, const double*>> pairs = {{x, x}};
+  ASSERT_TRUE(reference.Compute(pairs, c.problem.get()));
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> ref;
+  ASSERT_TRUE(reference.GetCovarianceBlockInTangentSpace(x, x, ref.data()));
+  EXPECT_LT((*ours - Eigen::MatrixXd(ref)).norm(), 1e-9 * ref.norm());
+  // The newest pose held constant: no order (not another block's marginal).
+  c.problem->SetParameterBlockConstant(poses.back());
+  EXPECT_TRUE(PoseChainOrder(c.problem.get(), poses).empty());
+}
+
 // A rank test relative to the largest pivot of H would refuse this: a
 // metres-scale pose next to a block known to 1e-8 (information 1e16, pose
 // pivots ~1, below 1e-13·1e16). The blocks are independent, so the pose's

@@ -35,4 +35,13 @@ namespace viwid::est {
 std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
                                                            const std::vector<double*>& order);
 
+// The order for a chain of poses (oldest first, non-empty): the poses but
+// the newest, every other variable block of the problem (in the problem's
+// order), the newest pose last. Taken from the problem, not from the
+// caller's idea of what it holds: a block the caller forgot (e.g. one a
+// marginal prior still references) would otherwise make every order refused.
+// Poses not in the problem or held constant are left out; empty when the
+// newest one is.
+std::vector<double*> PoseChainOrder(ceres::Problem* problem, const std::vector<double*>& poses);
+
 }  // namespace viwid::est
