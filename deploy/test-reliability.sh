@@ -24,8 +24,13 @@ JOBS=$(nproc)
 # -O1: the sanitizers' usual optimization level (readable reports, about half
 # the compile time of -O3); NDEBUG as in the Release build the tests expect.
 OPT="-O1 -gline-tables-only -DNDEBUG"
+# Unity builds: the heavy headers (Ceres, Eigen, protobuf, GoogleTest) are
+# parsed once per batch of files instead of once per file, which measured
+# 525 CPU-s for the ASan build instead of ~1200. The normal build
+# (deploy/test.sh) stays one file per translation unit, so a missing
+# #include still fails there.
 COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
-        "-DCMAKE_CXX_FLAGS_RELEASE=$OPT" "-DCMAKE_C_FLAGS_RELEASE=$OPT"
+        "-DCMAKE_CXX_FLAGS_RELEASE=$OPT" "-DCMAKE_C_FLAGS_RELEASE=$OPT" -DCMAKE_UNITY_BUILD=ON
         -DVIWID_BUILD_BENCHMARKS=OFF -DVIWID_WERROR="${VIWID_WERROR:-OFF}")
 
 export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
@@ -75,10 +80,15 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       #   in the normal suite, several minutes under ASan), and an accuracy
       #   ratio like the two above; its code paths run in the other Nonlinear
       #   tests, which stay.
+      # - PoseCovarianceSim.*: two full simulated runs that measure the
+      #   covariance's consistency (~3 s each normally, ~75 s under ASan); the
+      #   same code runs here in PoseCovariance.*, PublishedCovariance.* and
+      #   BlockCovariance.*.
       ASAN_SKIP='clients\.install_find_package|DaemonLoad\.FloodIsCounted'
       ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
       ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
       ASAN_SKIP+='|Nonlinear\.LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns'
+      ASAN_SKIP+='|PoseCovarianceSim\.'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
         --timeout 900 -LE fuzz -E "$ASAN_SKIP"
     fi
