@@ -25,8 +25,8 @@ JOBS=$(nproc)
 # the compile time of -O3); NDEBUG as in the Release build the tests expect.
 OPT="-O1 -gline-tables-only -DNDEBUG"
 # Unity builds: the heavy headers (Ceres, Eigen, protobuf, GoogleTest) are
-# parsed once per batch of files instead of once per file, which measured
-# 525 CPU-s for the ASan build instead of ~1200. The normal build
+# parsed once per batch of files instead of once per file (fresh clone, idle
+# 2-core machine: ASan build 601 -> 449 s, TSan build 198 -> 143 s). The normal build
 # (deploy/test.sh) stays one file per translation unit, so a missing
 # #include still fails there.
 COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
