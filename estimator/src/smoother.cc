@@ -136,6 +136,10 @@ void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& t
     const Matrix6d J = TangentToBodyJacobian(kf.x.data());
     reference_cov_ = UsableCovariance(J * (*tangent_cov) * J.transpose());
   }
+  // The odometry since kf is composed only for the covariance: with it off,
+  // nothing runs per sample.
+  since_reference_.reset();
+  if (!options_.pose_covariance) return;
   OdometrySample start;
   start.t_ns = kf.t_ns;
   start.odom_T_body = kf.odom_T_body;

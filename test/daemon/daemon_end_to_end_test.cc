@@ -19,17 +19,17 @@ namespace {
 // and the in-process run compute the same thing.
 constexpr char kDeterministicSolves[] = "estimator { max_solve_time_s: 10 }\n";
 
-// Replays `duration_s` of simulated odometry + raw CSI into a viwidd with
-// `extra_config` and checks the poses against the truth and against the
-// in-process Pipeline on the same input.
-void CheckCsiRun(double duration_s, const std::string& extra_config) {
+// Replays `duration_s` of simulated odometry + raw CSI into a viwidd and
+// checks the poses against the truth and against the in-process Pipeline on
+// the same input.
+void CheckCsiRun(double duration_s) {
   FeedOptions fo;
   fo.duration_s = duration_s;
   fo.odometry_drift_scale = 2.0;
   fo.csi = true;
   const Feed feed = MakeFeed(fo);
   const std::string config_text =
-      MatchingConfigText(feed.run) + kDeterministicSolves + extra_config;
+      MatchingConfigText(feed.run) + kDeterministicSolves;
 
   DaemonProcess d;
   d.SetConfig(config_text);
@@ -113,7 +113,7 @@ void CheckCsiRun(double duration_s, const std::string& extra_config) {
   EXPECT_LT(max_cov_diff, 1e-12);  // m², rad²: the same covariances too
 }
 
-TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) { CheckCsiRun(120, ""); }
+TEST(DaemonEndToEnd, CsiRunGivesPosesAtTheOdometryRateBetterThanOdometry) { CheckCsiRun(120); }
 
 }  // namespace
 }  // namespace viwid::daemon::testing
