@@ -26,9 +26,9 @@ JOBS=$(nproc)
 OPT="-O1 -gline-tables-only -DNDEBUG"
 # Unity builds: the heavy headers (Ceres, Eigen, protobuf, GoogleTest) are
 # parsed once per batch of files instead of once per file (fresh clone, idle
-# 2-core machine: ASan build 601 -> 449 s, TSan build 198 -> 143 s). The normal build
-# (deploy/test.sh) stays one file per translation unit, so a missing
-# #include still fails there.
+# 2-core machine: ASan build 601 -> 449 s, TSan build 198 -> 143 s), as is
+# the normal build of deploy/test.sh; a plain configure (one file per
+# translation unit) still catches a missing #include.
 COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
         "-DCMAKE_CXX_FLAGS_RELEASE=$OPT" "-DCMAKE_C_FLAGS_RELEASE=$OPT" -DCMAKE_UNITY_BUILD=ON
         -DVIWID_BUILD_BENCHMARKS=OFF -DVIWID_WERROR="${VIWID_WERROR:-OFF}")

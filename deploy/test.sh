@@ -13,7 +13,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BUILD_DIR=${BUILD_DIR:-build-tests}
 # --fresh discards the cache so the configuration is exactly this one; object
 # files of an earlier run are reused where they are still valid.
-cmake --fresh -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release \
+# A unity build: the heavy headers (Ceres, Eigen, protobuf, GoogleTest) are
+# parsed once per batch of files, not once per file (from scratch on an idle
+# 2-core machine: ~615 -> 304 s; the 376 tests pass the same). A file
+# missing an #include can compile here thanks to an earlier file of its
+# batch; a plain `cmake -S . -B build` (one file per translation unit, the
+# default, and what deploy/demo.sh and the packages build) still catches it.
+cmake --fresh -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD=ON \
   -DVIWID_WERROR="${VIWID_WERROR:-OFF}"
 cmake --build "$BUILD_DIR" -j"$(nproc)"
 

@@ -155,7 +155,14 @@ RunResult RunWithMap(const sim::SimulatedRun& run) {
 TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquareArray) {
   // The bearing model's part of the requirement: with the APs known (a
   // loaded map), mirrored and front/back-ambiguous reports cost at most 50%.
-  const ArrayPair p = SamePathBothArrays(600.0, 1);
+#ifdef VIWID_SANITIZED
+  // Under ASan the 600-s pair took 104 s, the longest test there: the first
+  // 200 s run the same code (max-mixture, end-fire σ, the mirrored reports).
+  const double duration_s = 200.0;  // normal build: 0.115 / 0.314 m square, 0.086 / 0.144 linear
+#else
+  const double duration_s = 600.0;
+#endif
+  const ArrayPair p = SamePathBothArrays(duration_s, 1);
   ASSERT_GT(p.mirrored, 0);
   const RunResult rs = RunWithMap(p.square);
   const RunResult rl = RunWithMap(p.linear);
