@@ -158,7 +158,9 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsOnAKnownMapIsWithinHalfOfTheSquar
 #ifdef VIWID_SANITIZED
   // Under ASan the 600-s pair took 104 s, the longest test there: the first
   // 200 s run the same code (max-mixture, end-fire σ, the mirrored reports).
-  const double duration_s = 200.0;  // normal build: 0.115 / 0.314 m square, 0.086 / 0.144 linear
+  // Median / p90 at 200 s: square 0.102 / 0.316 m, linear 0.095 / 0.289 m
+  // under ASan; 0.115 / 0.314 and 0.086 / 0.144 m in the normal build.
+  const double duration_s = 200.0;
 #else
   const double duration_s = 600.0;
 #endif
