@@ -160,8 +160,11 @@ class Sandbox : public ::testing::Test {
     EXPECT_EQ(mkdir((keys + "/clients").c_str(), 0755), 0);
     EXPECT_TRUE(WriteFile(keys + "/clients/base.key", ReadFile(base + ".key")));
     // On loopback (IPAddressAllow=localhost); a port per process, so that
-    // parallel runs of this test do not meet.
-    const std::string control = "tcp://127.0.0.1:" + std::to_string(40000 + getpid() % 20000);
+    // parallel runs of this test do not meet, and below the kernel's
+    // ephemeral range (32768-60999): the other tests' kernel-chosen ports
+    // and connections live there, and one of them once held this port
+    // ("Address already in use" in a CI run when it was 40000-59999).
+    const std::string control = "tcp://127.0.0.1:" + std::to_string(20000 + getpid() % 12000);
     const std::string config = dir_.path() + "/curve.textproto";
     EXPECT_TRUE(WriteFile(
         config, "endpoints { control: \"" + control + "\" curve_secret_key_file: \"" + server +
