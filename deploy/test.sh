@@ -18,7 +18,8 @@ BUILD_DIR=${BUILD_DIR:-build-tests}
 # 2-core machine: ~615 -> 304 s; the 376 tests pass the same). A file
 # missing an #include can compile here thanks to an earlier file of its
 # batch; a plain `cmake -S . -B build` (one file per translation unit, the
-# default, and what deploy/demo.sh and the packages build) still catches it.
+# default, deploy/demo.sh's build and the README's package build) still
+# catches it.
 cmake --fresh -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD=ON \
   -DVIWID_WERROR="${VIWID_WERROR:-OFF}"
 cmake --build "$BUILD_DIR" -j"$(nproc)"
