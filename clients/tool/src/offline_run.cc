@@ -89,6 +89,7 @@ OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig
   for (const auto& [t, pose] : smoothed) r.smoothed.push_back({t, pose});
   daemon::ToProto(pipeline->ApMap(), pipeline->last_sensor_time_ns(), &r.map);
   r.solves = pipeline->Stats().solves;
+  r.bearings_gated = pipeline->Stats().bearings_gated;
   r.rejected = counters.rejected.Snapshot();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

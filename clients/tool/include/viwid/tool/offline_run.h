@@ -22,6 +22,7 @@ struct OfflineRunResult {
   v1::ApMap map;        // the final AP map
   uint64_t inputs = 0;  // input messages read
   uint64_t solves = 0;
+  uint64_t bearings_gated = 0;  // refused by the estimator's gate
   double wall_s = 0.0;
   std::map<std::string, uint64_t> rejected;  // "<kind>/<reason>", as the daemon counts
   // Damage that ended the recording early ("" if it was read to its end);

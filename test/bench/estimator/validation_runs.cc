@@ -1,0 +1,119 @@
+#include "validation_runs.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "viwid/io/recording.h"
+#include "viwid/sim/scenario.h"
+#include "viwid/tool/ap_map_io.h"
+#include "viwid/tool/bearings_csv.h"
+#include "viwid/tool/convert.h"
+#include "viwid/tool/importer.h"
+#include "viwid/tool/simulate.h"
+
+namespace viwid::est::bench {
+namespace {
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The validation sets count time from 0, which today's wire validation
+// refuses (a time of 0 reads as "missing"): the run is moved by this much
+// and every output moved back before scoring. It changes nothing else.
+constexpr int64_t kTimeBaseNs = 1'000'000'000'000LL;  // 1000 s
+
+tool::Trajectory Shifted(tool::Trajectory t, int64_t by) {
+  for (tool::StampedPose& p : t) p.t_ns += by;
+  return t;
+}
+
+}  // namespace
+
+BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous) {
+  BenchRun run;
+  run.source = "validation";
+  run.name = dir.substr(dir.find_last_of('/', dir.size() - 2) + 1);
+  if (!run.name.empty() && run.name.back() == '/') run.name.pop_back();
+  run.groundtruth = Shifted(tool::ReadTum(dir + "/groundtruth.tum"), kTimeBaseNs);
+  run.odometry = Shifted(tool::ReadTum(dir + "/odometry.tum"), kTimeBaseNs);
+  bool amb = ambiguous == "yes";
+  if (ambiguous == "auto") {
+    amb = ReadText(dir + "/meta.json").find("'type': 'linear'") != std::string::npos;
+  }
+  for (const tool::StampedPose& p : run.odometry) {
+    run.inputs.push_back(tool::OdometryEnvelope(p, v1::ODOMETRY_SOURCE_OTHER));
+  }
+  for (tool::CsvBearing b : tool::ReadBearingsCsv(dir + "/bearings.csv")) {
+    b.t_ns += kTimeBaseNs;
+    v1::Envelope e = tool::BearingEnvelope(b);
+    e.mutable_bearing()->set_front_back_ambiguous(amb);
+    run.inputs.push_back(std::move(e));
+  }
+  run.inputs = tool::MergeByTime(std::move(run.inputs));
+  run.aps = tool::ReadApCsv(dir + "/aps.csv");
+  return run;
+}
+
+BenchRun SimulateOfficeRun(const std::string& odometry, uint64_t seed, double duration_s) {
+  const sim::OdometryKind kind =
+      odometry == "wheel" ? sim::OdometryKind::kWheelLike : sim::OdometryKind::kVioLike;
+  const sim::SimulatedRun s = sim::Simulate(sim::OfficeScenario(kind, duration_s, seed));
+  BenchRun run;
+  run.source = "simulator";
+  run.name = "sim_office_" + odometry + "_s" + std::to_string(seed);
+  run.inputs = tool::BearingModeEnvelopes(s);
+  for (const sim::TruthPose& p : s.truth) run.groundtruth.push_back({p.t_ns, p.world_T_body});
+  for (const sim::OdometrySample& o : s.odometry) run.odometry.push_back({o.t_ns, o.odom_T_body});
+  for (const sim::SimulatedAp& a : s.aps) run.aps.push_back({a.id, a.position});
+  // The array's mounting, as a user would configure it (yaw-pitch-roll).
+  v1::ArrayConfig* array = run.base_config.mutable_array();
+  const Eigen::Vector3d t = s.body_T_array.translation();
+  const Eigen::Vector3d ypr = s.body_T_array.linear().eulerAngles(2, 1, 0);
+  array->set_mount_x_m(t.x());
+  array->set_mount_y_m(t.y());
+  array->set_mount_z_m(t.z());
+  array->set_mount_yaw_rad(ypr[0]);
+  array->set_mount_pitch_rad(ypr[1]);
+  array->set_mount_roll_rad(ypr[2]);
+  return run;
+}
+
+void WriteRecording(const BenchRun& run, const std::string& path) {
+  io::RecordingWriter w;
+  v1::RecordingHeader header;
+  header.set_producer("viwid_bench_validation");
+  header.set_description(run.name);
+  std::string error;
+  if (!w.Open(path, header, &error)) throw std::runtime_error(error);
+  for (const v1::Envelope& e : run.inputs) {
+    if (!w.Append(e, &error)) throw std::runtime_error(error);
+  }
+  if (!w.Close(&error)) throw std::runtime_error(error);
+}
+
+int InjectBiasedStretch(BenchRun* run, const std::string& ap_id, double start_s, double length_s,
+                        double offset_rad, double rssi_dbm) {
+  if (run->odometry.empty()) return 0;
+  const int64_t t0 = run->odometry.front().t_ns;
+  const int64_t a = t0 + static_cast<int64_t>(start_s * 1e9);
+  const int64_t b = a + static_cast<int64_t>(length_s * 1e9);
+  int n = 0;
+  for (v1::Envelope& e : run->inputs) {
+    if (!e.has_bearing()) continue;
+    v1::Bearing* br = e.mutable_bearing();
+    if (br->ap_mac() != ap_id || br->timestamp_ns() < a || br->timestamp_ns() >= b) continue;
+    br->set_azimuth_rad(std::remainder(br->azimuth_rad() + offset_rad, 2.0 * M_PI));
+    br->set_rssi_dbm(std::max(br->rssi_dbm(), rssi_dbm));
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace viwid::est::bench

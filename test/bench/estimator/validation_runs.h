@@ -1,0 +1,49 @@
+// The runs that viwid_bench_validation scores: directories in the format of
+// the independent validation sets (groundtruth.tum, odometry.tum,
+// bearings.csv, aps.csv, meta.json; ../shared/validation/README.md) and
+// runs of the project's own simulator, both turned into one recording and
+// scored the same way, so every figure comes from both sources side by side.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "viwid/tool/eval.h"
+#include "viwid/tool/tum.h"
+#include "viwid/v1/config.pb.h"
+#include "viwid/v1/envelope.pb.h"
+
+namespace viwid::est::bench {
+
+struct BenchRun {
+  std::string name;
+  std::string source;  // "validation" or "simulator"
+  std::vector<v1::Envelope> inputs;  // odometry + bearings, time order
+  tool::Trajectory groundtruth;
+  tool::Trajectory odometry;
+  std::vector<tool::ApPosition> aps;  // the true APs (scoring only)
+  // Configuration the run needs beside the daemon's defaults (the array
+  // mounting of a simulated run); applied before any --config.
+  v1::DaemonConfig base_config;
+};
+
+// Loads a validation-format directory. `ambiguous`: "auto" (front/back
+// ambiguous when meta.json names a linear array), "yes" or "no".
+BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous);
+
+// The project simulator's office (OfficeScenario), 23 min, square array.
+// odometry: "vio" or "wheel".
+BenchRun SimulateOfficeRun(const std::string& odometry, uint64_t seed, double duration_s);
+
+// Writes the run's inputs as a recording (what `viwid import` writes).
+void WriteRecording(const BenchRun& run, const std::string& path);
+
+// An injected bad stretch (issue 16, "recovery"): every bearing of `ap_id`
+// in [start_s, start_s + length_s) from the first odometry time is offset by
+// `offset_rad`, and its RSSI raised to at least `rssi_dbm` (looking like good
+// data). Returns the number of bearings changed.
+int InjectBiasedStretch(BenchRun* run, const std::string& ap_id, double start_s, double length_s,
+                        double offset_rad, double rssi_dbm);
+
+}  // namespace viwid::est::bench
