@@ -21,6 +21,7 @@ add_library(viwid_estimator
   src/factors/pose_prior_factor.cc
   src/factors/position_prior_factor.cc
   src/factors/marginal_prior_factor.cc
+  src/factors/vertical_factor.cc
 )
 target_include_directories(viwid_estimator PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -25,6 +25,7 @@ est::EstimatorOptions ToEstimatorOptions(const v1::EstimatorConfig& c) {
   o.odom_sigma_trans_floor_m = c.odom_sigma_trans_floor_m();
   o.odom_sigma_rot_floor_rad = c.odom_sigma_rot_floor_rad();
   o.bearing_sigma_rad = c.bearing_sigma_rad();
+  o.min_rssi_dbm = c.min_bearing_rssi_dbm();
   switch (c.loss()) {
     case v1::EstimatorConfig::CAUCHY: o.loss = est::RobustLoss::kCauchy; break;
     case v1::EstimatorConfig::TRIVIAL: o.loss = est::RobustLoss::kTrivial; break;
@@ -43,6 +44,12 @@ est::EstimatorOptions ToEstimatorOptions(const v1::EstimatorConfig& c) {
   o.max_solve_time_s = c.max_solve_time_s();
   o.num_threads = std::max<uint32_t>(1, c.num_threads());
   o.pose_covariance = c.pose_covariance();
+  switch (c.vertical()) {
+    case v1::EstimatorConfig::FOLLOW_ODOMETRY: o.vertical = est::VerticalModel::kFollowOdometry; break;
+    case v1::EstimatorConfig::GRAVITY_ONLY: o.vertical = est::VerticalModel::kGravityOnly; break;
+    case v1::EstimatorConfig::FREE: o.vertical = est::VerticalModel::kFree; break;
+    default: o.vertical = est::VerticalModel::kGround; break;
+  }
   return o;
 }
 

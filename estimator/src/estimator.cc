@@ -13,6 +13,7 @@ const char* ToString(InputResult r) {
     case InputResult::kRejectedGated: return "gated";
     case InputResult::kRejectedTooManyAps: return "too_many_aps";
     case InputResult::kRejectedInvalid: return "invalid";
+    case InputResult::kRejectedLowRssi: return "low_rssi";
   }
   return "unknown";
 }

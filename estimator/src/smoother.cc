@@ -69,6 +69,14 @@ void Smoother::CreateKeyframe(const OdometrySample& s) {
     std::optional<RelativeMotion> m = odometry_.Compose(prev.t_ns, s.t_ns, options_);
     CHECK(m.has_value()) << "odometry buffer does not cover the keyframe interval";
     kf.has_prev = true;
+    if (options_.vertical == VerticalModel::kGround) {
+      // The body moves in its own x-y plane: the odometry's motion along the
+      // body z is its drift, not motion (vertical_factor.h, tuning.h).
+      m->i_T_j.translation().z() = 0.0;
+      m->covariance.row(2).setZero();
+      m->covariance.col(2).setZero();
+      m->covariance(2, 2) = tuning_.ground_body_z_sigma_m * tuning_.ground_body_z_sigma_m;
+    }
     kf.prev_T_this = m->i_T_j;
     kf.sqrt_info = SqrtInformation(m->covariance);
     kf.x = ToPoseBlock(ToIsometry(prev.x) * m->i_T_j);
@@ -131,6 +139,18 @@ void Smoother::AfterKeyframe() {
 
 void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov) {
   map_T_odom_ = ToIsometry(kf.x) * kf.odom_T_body.inverse();
+  // The vertical prior makes the correction x, y, yaw (and z, but for
+  // kFollowOdometry) up to its soft σ; publish exactly that, so that a level
+  // odometry gives a level published pose. The keyframe's own position is
+  // kept.
+  if (options_.vertical != VerticalModel::kFree) {
+    map_T_odom_.linear() = Eigen::AngleAxisd(Yaw(map_T_odom_.linear()), Eigen::Vector3d::UnitZ())
+                               .toRotationMatrix();
+    Eigen::Vector3d t =
+        ToIsometry(kf.x).translation() - map_T_odom_.linear() * kf.odom_T_body.translation();
+    if (options_.vertical == VerticalModel::kFollowOdometry) t.z() = 0.0;
+    map_T_odom_.translation() = t;
+  }
   reference_cov_.reset();
   if (tangent_cov) {
     const Matrix6d J = TangentToBodyJacobian(kf.x.data());
@@ -176,6 +196,7 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
       b.sigma_rad > M_PI || !std::isfinite(b.rssi_dbm)) {
     return InputResult::kRejectedInvalid;
   }
+  if (b.rssi_dbm != 0.0 && b.rssi_dbm < options_.min_rssi_dbm) return InputResult::kRejectedLowRssi;
   if (keyframes_.empty()) return InputResult::kRejectedNoOdometry;
   if (b.t_ns < keyframes_.front().t_ns) {
     return stats_.keyframes_marginalized == 0 && prior_.empty()

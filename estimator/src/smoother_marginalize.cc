@@ -161,6 +161,7 @@ void Smoother::MarginalizeOldest() {
         {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
+  if (ceres::CostFunction* v = VerticalPrior(k0)) add(v, nullptr, {pose_ref(k0)});
 
   const size_t first_bearing = factors.size();
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;

@@ -17,6 +17,7 @@
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
 #include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/factors/vertical_factor.h"
 #include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
@@ -82,8 +83,27 @@ ceres::CostFunction* Smoother::BiasPrior(const ApTrack& ap) const {
   return new ceres::NormalPrior(A, b);
 }
 
+ceres::CostFunction* Smoother::VerticalPrior(const Keyframe& kf) const {
+  switch (options_.vertical) {
+    case VerticalModel::kFollowOdometry:
+      return VerticalFactor::Create(kf.odom_T_body, tuning_.vertical_z_sigma_m,
+                                    tuning_.vertical_tilt_sigma_rad);
+    case VerticalModel::kGround:
+    case VerticalModel::kGravityOnly:
+      return VerticalFactor::Create(kf.odom_T_body, 0.0, tuning_.vertical_tilt_sigma_rad);
+    case VerticalModel::kFree:
+      break;
+  }
+  return nullptr;
+}
+
 void Smoother::BuildProblem(ceres::Problem* problem) {
-  for (Keyframe& kf : keyframes_) problem->AddParameterBlock(kf.x.data(), 7, pose_manifold_.get());
+  for (Keyframe& kf : keyframes_) {
+    problem->AddParameterBlock(kf.x.data(), 7, pose_manifold_.get());
+    if (ceres::CostFunction* v = VerticalPrior(kf)) {
+      problem->AddResidualBlock(v, nullptr, kf.x.data());
+    }
+  }
   Keyframe& first = keyframes_.front();
   if (anchor_keyframe_id_ == first.id) {
     const Matrix6d S = Matrix6d::Identity() / tuning_.anchor_sigma;

@@ -195,11 +195,15 @@ void CheckEstimator(const v1::EstimatorConfig& e, Checker* c) {
   c->Positive("estimator.odom_sigma_trans_floor_m", e.odom_sigma_trans_floor_m());
   c->Positive("estimator.odom_sigma_rot_floor_rad", e.odom_sigma_rot_floor_rad());
   c->Positive("estimator.bearing_sigma_rad", e.bearing_sigma_rad());
+  c->Finite("estimator.min_bearing_rssi_dbm", e.min_bearing_rssi_dbm());
   if (e.loss() == v1::EstimatorConfig::LOSS_UNSPECIFIED) {
     c->Fail("estimator.loss", "must be HUBER, CAUCHY or TRIVIAL");
   }
   c->Positive("estimator.loss_scale", e.loss_scale());
   c->Positive("estimator.gate_rad", e.gate_rad());
+  if (e.vertical() == v1::EstimatorConfig::VERTICAL_UNSPECIFIED) {
+    c->Fail("estimator.vertical", "must be GROUND, FOLLOW_ODOMETRY, GRAVITY_ONLY or FREE");
+  }
   if (e.ap_init() == v1::EstimatorConfig::AP_INIT_UNSPECIFIED) {
     c->Fail("estimator.ap_init", "must be RSSI_PEAK or TRIANGULATION");
   }

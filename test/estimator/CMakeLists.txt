@@ -9,6 +9,7 @@ set(VIWID_EST_TESTS
   estimator_smoke_test
   fixed_ray_sigma_test
   pose_covariance_test
+  vertical_test
 )
 foreach(t ${VIWID_EST_TESTS})
   add_executable(est_${t} ${t}.cc)

@@ -14,6 +14,7 @@
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
 #include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/factors/vertical_factor.h"
 #include "viwid/estimator/pose.h"
 
 namespace viwid::est {
@@ -169,6 +170,82 @@ TEST_F(FactorsTest, FixedRayJacobians) {
     std::unique_ptr<ceres::CostFunction> fb(FixedRayFactor::CreateWithBias(ray));
     ExpectJacobiansMatch(*fb, {ap.data(), &bias}, {nullptr, nullptr});
   }
+}
+
+TEST_F(FactorsTest, VerticalFactorJacobiansAtRandomStates) {
+  // Against central differences through the manifold's Plus, with an
+  // absolute tolerance: the yaw column is zero by construction, where
+  // GradientChecker's relative error compares rounding noise with noise.
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE(trial);
+    PoseBlock x = ToPoseBlock(RandomPose(&rng_));
+    std::unique_ptr<ceres::CostFunction> f(
+        VerticalFactor::Create(RandomPose(&rng_), trial % 2 == 0 ? 0.01 : 0.0, 0.003));
+    Eigen::Matrix<double, 4, 7, Eigen::RowMajor> J;
+    Eigen::Vector4d r;
+    const double* p[] = {x.data()};
+    double* jac[] = {J.data()};
+    ASSERT_TRUE(f->Evaluate(p, r.data(), jac));
+    Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+    ASSERT_TRUE(pose_manifold_->PlusJacobian(x.data(), P.data()));
+    const Eigen::Matrix<double, 4, 6> analytic = J * P;
+    for (int k = 0; k < 6; ++k) {
+      const double h = 1e-6;
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      PoseBlock xp, xm;
+      d[k] = h;
+      pose_manifold_->Plus(x.data(), d.data(), xp.data());
+      d[k] = -h;
+      pose_manifold_->Plus(x.data(), d.data(), xm.data());
+      Eigen::Vector4d rp, rm;
+      const double* pp[] = {xp.data()};
+      const double* pm[] = {xm.data()};
+      ASSERT_TRUE(f->Evaluate(pp, rp.data(), nullptr));
+      ASSERT_TRUE(f->Evaluate(pm, rm.data(), nullptr));
+      const Eigen::Vector4d numeric = (rp - rm) / (2.0 * h);
+      EXPECT_LT((numeric - analytic.col(k)).norm(), 1e-5 * std::max(1.0, numeric.norm()))
+          << "column " << k;
+    }
+    // Yaw (rotation about the world z: the left perturbation's z) does not enter.
+    EXPECT_LT(analytic.col(5).norm(), 1e-9);
+  }
+}
+
+TEST_F(FactorsTest, VerticalFactorSeesHeightAndTiltButNotYawOrXy) {
+  // The odometry pose: pitched 5° up a ramp, 0.7 m up.
+  Eigen::Isometry3d odom = Eigen::Isometry3d::Identity();
+  odom.linear() = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(-5.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  odom.translation() = Eigen::Vector3d(1.0, 2.0, 0.7);
+  std::unique_ptr<ceres::CostFunction> f(VerticalFactor::Create(odom, 0.01, 0.003));
+  auto residual_norm = [&](const Eigen::Isometry3d& world_T_body) {
+    PoseBlock x = ToPoseBlock(world_T_body);
+    const double* p[] = {x.data()};
+    Eigen::Vector4d r;
+    EXPECT_TRUE(f->Evaluate(p, r.data(), nullptr));
+    return r.norm();
+  };
+  // Any x, y and yaw about the world's z with the odometry's z and tilt: 0.
+  Eigen::Isometry3d moved = odom;
+  moved.linear() = Eigen::AngleAxisd(1.3, Eigen::Vector3d::UnitZ()) * odom.linear();
+  moved.translation() = Eigen::Vector3d(-4.0, 7.0, 0.7);
+  EXPECT_NEAR(residual_norm(moved), 0.0, 1e-9);
+  // 2 cm higher: 2 σ.
+  Eigen::Isometry3d up = moved;
+  up.translation().z() += 0.02;
+  EXPECT_NEAR(residual_norm(up), 2.0, 1e-6);
+  // Tilted by a further 0.3° about the body x axis: ≈ 0.3°/σ_tilt.
+  Eigen::Isometry3d tilted = moved;
+  tilted.linear() = moved.linear() * Eigen::AngleAxisd(0.3 * M_PI / 180.0, Eigen::Vector3d::UnitX());
+  EXPECT_NEAR(residual_norm(tilted), 0.3 * M_PI / 180.0 / 0.003, 0.02);
+  // Gravity only (σ_z ≤ 0): the height is free.
+  std::unique_ptr<ceres::CostFunction> g(VerticalFactor::Create(odom, 0.0, 0.003));
+  PoseBlock x = ToPoseBlock(up);
+  const double* p[] = {x.data()};
+  Eigen::Vector4d r;
+  ASSERT_TRUE(g->Evaluate(p, r.data(), nullptr));
+  EXPECT_NEAR(r.norm(), 0.0, 1e-9);
 }
 
 TEST_F(FactorsTest, PosePriorAndPositionPriorJacobians) {

@@ -24,6 +24,7 @@ enum class InputResult {
   kRejectedGated,      // gross outlier against the current estimate
   kRejectedTooManyAps, // the AP limit is reached
   kRejectedInvalid,    // non-finite or otherwise unusable values
+  kRejectedLowRssi,    // bearing below EstimatorOptions::min_rssi_dbm
 };
 const char* ToString(InputResult r);
 

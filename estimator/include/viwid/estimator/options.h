@@ -10,6 +10,8 @@ namespace viwid::est {
 
 enum class RobustLoss { kHuber, kCauchy, kTrivial };
 enum class ApInitMethod { kRssiPeak, kTriangulation };
+// What the keyframes' height and tilt follow (factors/vertical_factor.h).
+enum class VerticalModel { kGround, kFollowOdometry, kGravityOnly, kFree };
 
 struct EstimatorOptions {
   // Window.
@@ -27,6 +29,10 @@ struct EstimatorOptions {
   double odom_sigma_rot_floor_rad = 0.0005;
   // Bearings.
   double bearing_sigma_rad = 0.17;
+  // Bearings whose RSSI is below this are refused (kRejectedLowRssi), as the
+  // CSI frontend refuses such packets (DESIGN §4): far or NLOS APs give
+  // poor angles. An RSSI of 0 means "unknown" and passes.
+  double min_rssi_dbm = -65.0;
   RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale = 1.0;
   double gate_rad = 0.8;
@@ -55,6 +61,12 @@ struct EstimatorOptions {
   // carried along the odometry since.
   // false: the covariance stays unset ("unknown").
   bool pose_covariance = true;
+  // kGround: roll and pitch are the odometry's and the body does not move
+  // along its own z axis (height follows slopes only); kFollowOdometry: z,
+  // roll and pitch of every keyframe are the odometry's (the correction
+  // map<-odom has x, y, yaw only); kGravityOnly: roll and pitch; kFree: only
+  // the relative odometry factors hold them.
+  VerticalModel vertical = VerticalModel::kGround;
   // Batch mode (reference only): nothing is ever marginalized.
   bool batch = false;
 };

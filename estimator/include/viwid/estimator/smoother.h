@@ -202,6 +202,9 @@ class Smoother {
   void SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov);
   // The bias's prior as a factor (mean and σ from the ApTrack or the options).
   ceres::CostFunction* BiasPrior(const ApTrack& ap) const;
+  // The keyframe's vertical prior (factors/vertical_factor.h); nullptr with
+  // options.vertical kFree.
+  ceres::CostFunction* VerticalPrior(const Keyframe& kf) const;
 
   EstimatorOptions options_;
   EstimatorTuning tuning_;

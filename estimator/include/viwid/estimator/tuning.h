@@ -11,6 +11,17 @@ struct EstimatorTuning {
   // Gauge: the first pose's anchor (σ in m and rad). Not infinitely stiff so
   // that the prior's eigen-threshold never confuses it with noise.
   double anchor_sigma = 1e-3;
+  // The vertical prior's σ (factors/vertical_factor.h). It agrees with the
+  // relative odometry factors by construction, so its stiffness is not a
+  // trade-off; it stays above the anchor's σ so that the prior's
+  // eigen-threshold keeps it.
+  double vertical_z_sigma_m = 0.01;
+  double vertical_tilt_sigma_rad = 0.003;
+  // VerticalModel::kGround: σ of an odometry factor's translation along the
+  // first keyframe's body z, whose measurement is replaced by 0 (a wheel on
+  // the floor does not move along the body's z; what the odometry reports
+  // there is its drift).
+  double ground_body_z_sigma_m = 0.002;
   // AP maturity: an AP's bearings enter the marginalization prior only once
   // its horizontal σ (from its ray geometry, σ inflated as below) is below
   // this and it has this many observations; until then a marginalized
