@@ -7,6 +7,7 @@ add_library(viwid_estimator
   src/smoother_problem.cc
   src/smoother_marginalize.cc
   src/smoother_aps.cc
+  src/ap_eviction.cc
   src/odometry_buffer.cc
   src/marginalization.cc
   src/pose.cc

@@ -8,6 +8,7 @@
 
 #include <glog/logging.h>
 
+#include "viwid/estimator/ap_eviction.h"
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/pose_covariance.h"
@@ -156,18 +157,28 @@ bool Smoother::WindowTooLong(size_t first) const {
 int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {
   auto it = ap_index_.find(id);
   if (it != ap_index_.end()) return it->second;
+  int index = static_cast<int>(aps_.size());
   if (aps_.size() >= options_.max_aps) {
-    *reject = InputResult::kRejectedTooManyAps;
-    return -1;
+    // Full: a buffering entry gives way (ap_eviction.h), else refused.
+    index = PickApToEvict(aps_);
+    if (index < 0) {
+      *reject = InputResult::kRejectedTooManyAps;
+      return -1;
+    }
+    EvictAp(index);
   }
   ApTrack ap;
   ap.id = id;
-  ap.index = static_cast<int>(aps_.size());
+  ap.index = index;
   ap.first_seen_ns = t_ns;
   ap.last_seen_ns = t_ns;
-  aps_.push_back(std::move(ap));
-  ap_index_[id] = aps_.back().index;
-  return aps_.back().index;
+  if (index == static_cast<int>(aps_.size())) {
+    aps_.push_back(std::move(ap));
+  } else {
+    aps_[index] = std::move(ap);
+  }
+  ap_index_[id] = index;
+  return index;
 }
 
 InputResult Smoother::AddBearing(const BearingMeasurement& b) {
@@ -185,6 +196,7 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
   InputResult reject = InputResult::kAccepted;
   const int ap = FindOrCreateAp(b.ap_id, b.t_ns, &reject);
   if (ap < 0) return reject;
+  aps_[ap].heard_seq = ++bearings_heard_;
   BearingMeasurement m = b;
   m.azimuth_rad = WrapAngle(b.azimuth_rad);
   if (m.t_ns > last_odometry_ns_) {

@@ -4,6 +4,7 @@ set(VIWID_EST_TESTS
   factors_test
   marginalization_test
   ap_init_test
+  ap_eviction_test
   bounded_memory_test
   dormancy_test
   estimator_smoke_test

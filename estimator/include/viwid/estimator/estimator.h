@@ -46,6 +46,9 @@ struct EstimatorStats {
   // be computed (the Jacobian not finite, H rank deficient / not positive
   // definite): the published covariance is unknown until the next solve.
   uint64_t pose_covariance_unavailable = 0;
+  // Buffering APs (no position yet) dropped from a full table to make room
+  // for a new AP identity (ap_eviction.h).
+  uint64_t aps_evicted = 0;
 };
 
 struct EstimatorTuning;  // tuning.h: internal tunables (tests, benchmarks)

@@ -98,6 +98,9 @@ struct ApTrack {
   int64_t first_seen_ns = 0;
   int64_t last_seen_ns = 0;
   int64_t initialized_ns = 0;
+  // Arrival order of the AP's newest bearing (Smoother::bearings_heard_): the
+  // eviction's recency (ap_eviction.h), not the sender's chosen sensor time.
+  uint64_t heard_seq = 0;
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
@@ -151,6 +154,9 @@ class Smoother {
     int ap;
   };
   int FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject);
+  // Empties slot `index` (a buffering AP) for reuse: its bearings in the
+  // window and the pending queue go with it (ap_eviction.cc).
+  void EvictAp(int index);
   InputResult ProcessBearing(const BearingMeasurement& b, int ap);
   void CreateKeyframe(const OdometrySample& s);
   bool KeyframeDue(const OdometrySample& s) const;
@@ -217,6 +223,7 @@ class Smoother {
   MarginalPrior prior_;
   std::vector<ApTrack> aps_;
   std::map<std::string, int> ap_index_;
+  uint64_t bearings_heard_ = 0;  // bearings that found an AP slot (ApTrack::heard_seq)
   std::vector<MarginalizedBearing> marg_log_;
   std::vector<std::pair<int64_t, Eigen::Isometry3d>> marg_poses_;
 
