@@ -79,6 +79,7 @@ struct Frontend::Transmitter {
   bool has_packet = false;
   int64_t last_emit_ns = 0;
   bool emitted = false;
+  uint64_t heard_seq = 0;  // counters_.packets at its newest packet: arrival order
   double center_frequency_hz = 0.0;
   Bandwidth bandwidth = Bandwidth::kUnknown;
 
@@ -169,12 +170,28 @@ Frontend::Transmitter* Frontend::FindOrCreate(const std::string& id, int64_t t_n
       if (j->second->last_t_ns < idlest->second->last_t_ns) idlest = j;
     }
     const double idle_s = 1e-9 * static_cast<double>(ElapsedNs(t_ns, idlest->second->last_t_ns));
-    if (!(idle_s > options_.transmitter_idle_s)) {
-      *why = PacketResult::kTooManyTransmitters;
-      return nullptr;
+    if (idle_s > options_.transmitter_idle_s) {
+      transmitters_.erase(idlest);
+      ++counters_.transmitters_dropped;
+    } else {
+      // Else one that has not yet reached a bearing gives way, the least
+      // recently heard by arrival (sensor time is the sender's choice): a
+      // flood of one-packet identities cycles through those and cannot keep
+      // a real transmitter out; transmitters producing bearings keep theirs.
+      auto victim = transmitters_.end();
+      for (auto j = transmitters_.begin(); j != transmitters_.end(); ++j) {
+        if (j->second->emitted) continue;
+        if (victim == transmitters_.end() || j->second->heard_seq < victim->second->heard_seq) {
+          victim = j;
+        }
+      }
+      if (victim == transmitters_.end()) {
+        *why = PacketResult::kTooManyTransmitters;
+        return nullptr;
+      }
+      transmitters_.erase(victim);
+      ++counters_.transmitters_evicted;
     }
-    transmitters_.erase(idlest);
-    ++counters_.transmitters_dropped;
   }
   auto tx = std::make_unique<Transmitter>();
   tx->Clear(array_.num_antennas());
@@ -204,6 +221,7 @@ AddResult Frontend::AddPacket(const CsiPacket& p) {
   PacketResult why = PacketResult::kAccepted;
   Transmitter* tx = FindOrCreate(p.transmitter, p.t_ns, &why);
   if (!tx) return reject(why);
+  tx->heard_seq = counters_.packets;
   if (tx->has_packet && p.t_ns <= tx->last_t_ns) {
     return reject(PacketResult::kTimestampNotIncreasing);
   }

@@ -1,6 +1,8 @@
 // Every kind of bad input is rejected with its reason and counted; nothing
 // crashes.
 #include <limits>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -176,6 +178,60 @@ TEST(BadInput, TooManyTransmitters) {
   EXPECT_EQ(f.num_transmitters(), 2u);
   EXPECT_EQ(f.counters().transmitters_dropped, 1u);
   EXPECT_EQ(f.counters().count(PacketResult::kTooManyTransmitters), 1u);
+}
+
+// A flood of one-packet transmitter identities (an attacker, or more BSSIDs
+// than the table holds) cycles through the slots of transmitters without a
+// bearing yet: transmitters that arrive during it still reach their bearing,
+// one producing bearings is never pushed out, and the table stays bounded.
+TEST(BadInput, AFloodOfTransmittersKeepsNoRealOneOut) {
+  FrontendOptions o = testing::OnDemand();
+  o.min_window_packets = 3;
+  o.max_transmitters = 8;
+  o.transmitter_idle_s = 1e6;  // nobody goes idle: only the eviction makes room
+  Frontend f(o, ArrayGeometry::Square19mm());
+  CsiPacket p = Good();
+  int64_t t = 1'000'000;
+  int too_many = 0, flood_sent = 0;
+  std::map<std::string, int> bearings, refused;
+  auto send = [&](const std::string& id) {
+    p.transmitter = id;
+    p.t_ns = t += 1000;
+    const AddResult r = f.AddPacket(p);
+    if (r.result == PacketResult::kTooManyTransmitters) ++too_many;
+    if (r.result != PacketResult::kAccepted) ++refused[id];
+    if (r.bearing) ++bearings[id];
+    EXPECT_LE(f.num_transmitters(), 8u);
+  };
+  for (int i = 0; i < 3; ++i) send("established");
+  ASSERT_EQ(bearings["established"], 1);
+  constexpr int kFlood = 10000;
+  for (int i = 0; flood_sent < kFlood; ++i) {
+    send("established");
+    if (i < 3) send("early");                    // arrives as the flood starts
+    if (i >= 1000 && i < 1003) send("late");     // in the middle of it
+    for (int j = 0; j < 3 && flood_sent < kFlood; ++j) send("flood-" + std::to_string(flood_sent++));
+  }
+  EXPECT_EQ(too_many, 0);
+  EXPECT_TRUE(refused.empty());
+  EXPECT_EQ(bearings["early"], 1);
+  EXPECT_EQ(bearings["late"], 1);
+  // Every identity beyond the 8 slots cost one eviction, no real one among
+  // them: none was evicted and came back.
+  EXPECT_EQ(f.counters().transmitters_evicted, static_cast<uint64_t>(kFlood + 3 - 8));
+  EXPECT_EQ(f.counters().transmitters_dropped, 0u);
+  // Only transmitters producing bearings left: a new one is refused, as
+  // before (they are dropped only when idle).
+  FrontendOptions small = testing::OnDemand();  // a bearing at the first packet
+  small.max_transmitters = 2;
+  Frontend g(small, ArrayGeometry::Square19mm());
+  for (const char* id : {"a", "b", "c"}) {
+    p.transmitter = id;
+    p.t_ns = t += 1000;
+    EXPECT_EQ(g.AddPacket(p).result,
+              std::string(id) == "c" ? PacketResult::kTooManyTransmitters : PacketResult::kAccepted);
+  }
+  EXPECT_EQ(g.counters().transmitters_evicted, 0u);
 }
 
 TEST(BadInput, ReasonsHaveNames) {

@@ -38,8 +38,10 @@ struct FrontendOptions {
   TimestampRule timestamp = TimestampRule::kWindowCenter;
   bool nexmon_subband_fix = false;  // 80 MHz nexmon sign flip (see subcarriers.h)
   int max_transmitters = 256;       // bound on per-transmitter state
-  // A transmitter silent this long (sensor time) may be dropped to make room
-  // for a new one; otherwise the new one is rejected.
+  // When the table is full, a transmitter silent this long (sensor time) is
+  // dropped to make room for a new one; else the least recently heard one
+  // that has not yet reached a bearing (min_window_packets) is evicted; else
+  // the new one is rejected (kTooManyTransmitters).
   double transmitter_idle_s = 10.0;
   // The running covariance sum is recomputed from the window's packets after
   // this many updates, so float round-off of add/subtract cannot accumulate.
@@ -57,6 +59,7 @@ struct FrontendCounters {
   uint64_t no_estimate = 0;      // due, but the window gave no bearing
   uint64_t window_resets = 0;    // channel / bandwidth of a transmitter changed
   uint64_t transmitters_dropped = 0;  // idle ones dropped to make room
+  uint64_t transmitters_evicted = 0;  // ones without a bearing yet evicted to make room
   std::array<uint64_t, kNumPacketResults> by_result{};  // index: PacketResult
   uint64_t count(PacketResult r) const { return by_result[static_cast<size_t>(r)]; }
 };
