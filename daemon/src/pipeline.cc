@@ -225,7 +225,15 @@ void Pipeline::FeedCsi(const v1::CsiPacket& msg, PipelineOutput* out) {
     counters_->rejected.Add("csi/antenna_count_mismatch");
     return;
   }
+  const csi::FrontendCounters before = frontend_->counters();
   csi::AddResult r = frontend_->AddPacket(packet);
+  // Room made in the frontend's full transmitter table (frontend.h).
+  if (frontend_->counters().transmitters_dropped != before.transmitters_dropped) {
+    counters_->other.Add("frontend/transmitters_dropped_idle");
+  }
+  if (frontend_->counters().transmitters_evicted != before.transmitters_evicted) {
+    counters_->other.Add("frontend/transmitters_evicted");
+  }
   if (r.result != csi::PacketResult::kAccepted) {
     counters_->rejected.Add(std::string("csi/") + csi::ToString(r.result));
     return;

@@ -44,6 +44,7 @@ v1::Status BuildStatus(const Runtime& rt) {
   other["estimator/parameter_blocks"] = e.stats.num_parameter_blocks;
   other["estimator/residual_blocks"] = e.stats.num_residual_blocks;
   other["estimator/pose_covariance_unavailable_total"] = e.stats.pose_covariance_unavailable;
+  other["estimator/aps_evicted_total"] = e.stats.aps_evicted;
 
   const PersistenceHealth p = rt.shared.Persistence();
   s.set_state_dir(p.state_dir);

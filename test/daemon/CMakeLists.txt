@@ -73,7 +73,7 @@ add_library(viwid_daemon_fault_helpers STATIC fault_helpers.cc)
 target_link_libraries(viwid_daemon_fault_helpers PUBLIC viwid_daemon_sim_feed
                       viwid_daemon_test_harness viwid_io PRIVATE viwid_warnings)
 foreach(t daemon_fault_state_dir_test daemon_fault_kill_test daemon_fault_producer_test
-          daemon_fault_clock_test daemon_fault_ap_return_test)
+          daemon_fault_clock_test daemon_fault_ap_return_test daemon_fault_ap_flood_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_fault_helpers GTest::gtest_main viwid_warnings)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
