@@ -9,6 +9,7 @@ add_library(viwid_daemon STATIC
   src/endpoint_policy.cc
   src/estimator_loop.cc
   src/ingest_loop.cc
+  src/map_path.cc
   src/notifier.cc
   src/pipeline.cc
   src/pipeline_options.cc

@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include "status_builder.h"
+#include "viwid/daemon/endpoint_policy.h"
 #include "viwid/v1/control.pb.h"
 
 namespace viwid::daemon {
@@ -100,22 +101,19 @@ class Control {
     }
   }
 
-  // Resolves a save/load path: empty = the checkpoint; otherwise absolute.
+  // The file of a save/load request: map_path.h's rules, else refused.
   bool ResolvePath(const std::string& requested, std::string* path, v1::Reply* reply) {
-    if (requested.empty()) {
-      *path = options_.checkpoint_path;
-      return true;
-    }
-    if (requested[0] != '/' || requested.size() > 4096 ||
-        requested.find('\0') != std::string::npos) {
-      Refuse("bad_path", "path must be absolute: '" + requested.substr(0, 200) + "'", reply);
-      return false;
-    }
-    *path = requested;
-    return true;
+    MapPathRefusal refusal;
+    if (ResolveMapPath(requested, options_.map_paths, path, &refusal)) return true;
+    Refuse(refusal.reason, refusal.message, reply);
+    return false;
   }
 
   void SaveMap(const std::string& requested, v1::Reply* reply) {
+    // The state directory is the daemon's own: made if a save comes before
+    // the first checkpoint did (a failure shows in the resolution's error).
+    std::string ignored;
+    MakeDirectories(options_.map_paths.state_dir, 0700, &ignored);
     std::string path;
     if (!ResolvePath(requested, &path, reply)) return;
     // The estimator hands over its current map; the file is written here, so

@@ -8,6 +8,7 @@
 
 #include "runtime.h"
 #include "viwid/daemon/checkpointer.h"
+#include "viwid/daemon/map_path.h"
 
 namespace viwid::daemon {
 
@@ -15,7 +16,7 @@ struct ControlOptions {
   std::chrono::milliseconds command_timeout{800};
   size_t max_request_bytes = 64 * 1024;
   size_t max_aps = 256;
-  std::string checkpoint_path;
+  MapPathRules map_paths;  // save_map / load_map (map_path.h)
 };
 
 void RunControl(Runtime* rt, zmq::socket_t socket, const ControlOptions& options);

@@ -103,7 +103,10 @@ class Daemon::Impl {
     eopt.map_interval_s = rt_.config.publish().map_interval_s();
     ControlOptions copt;
     copt.max_aps = rt_.config.estimator().max_aps();
-    copt.checkpoint_path = checkpointer_.path();
+    copt.map_paths.state_dir = checkpointer_.state_dir();
+    for (const std::string& dir : rt_.config.persistence().map_dirs()) {
+      copt.map_paths.map_dirs.push_back(dir);
+    }
     ingest_thread_ = std::thread(RunIngest, &rt_, std::move(input_));
     estimator_thread_ = std::thread(RunEstimator, &rt_, std::move(pipeline_), eopt);
     publisher_thread_ = std::thread(RunPublisher, &rt_, std::move(publish_));

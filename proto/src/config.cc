@@ -214,6 +214,11 @@ void CheckEstimator(const v1::EstimatorConfig& e, Checker* c) {
 
 void CheckRest(const v1::DaemonConfig& d, Checker* c) {
   c->Positive("persistence.checkpoint_interval_s", d.persistence().checkpoint_interval_s());
+  for (const std::string& dir : d.persistence().map_dirs()) {
+    if (dir.empty() || dir[0] != '/' || dir.find('\0') != std::string::npos) {
+      c->Fail("persistence.map_dirs", "'" + dir.substr(0, 200) + "' is not an absolute path");
+    }
+  }
   const v1::LimitsConfig& l = d.limits();
   c->AtLeast("limits.max_message_bytes", l.max_message_bytes(), 1024);
   if (l.max_message_bytes() > (64u << 20)) c->Fail("limits.max_message_bytes", "must be <= 64 MiB");

@@ -7,7 +7,8 @@ set(VIWID_DAEMON_UNIT_TESTS
   queues_test
   endpoint_policy_test
   zap_protocol_test
-  translate_test)
+  translate_test
+  map_path_test)
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_executable(daemon_${t} ${t}.cc)
   target_link_libraries(daemon_${t} PRIVATE viwid_daemon viwid_io GTest::gtest_main viwid_warnings)

@@ -199,7 +199,7 @@ TEST(DaemonLoad, ControlIsAnsweredDuringHeavySolvesAndSigtermStillStopsInTime) {
         req.mutable_get_map();
         break;
       default:
-        req.mutable_save_map()->set_path(d.dir() + "/heavy.map");
+        req.mutable_save_map()->set_path("heavy.map");  // in the state directory
         break;
     }
     // The daemon promises a reply within about a second, busy or not.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "daemon_harness.h"
@@ -208,10 +209,11 @@ TEST(DaemonPersistence, SaveResetAndLoadOverControl) {
   DaemonProcess d;
   v1::Status s;
   StartAndMap(&d, "", &s);
-  const std::string path = d.dir() + "/saved.map";
+  // A file name: resolved in the state directory (map_path.h).
+  const std::string path = d.state_dir() + "/saved.map";
   v1::Request save;
   save.set_request_id(11);
-  save.mutable_save_map()->set_path(path);
+  save.mutable_save_map()->set_path("saved.map");
   auto reply = d.Request(save);
   ASSERT_TRUE(reply.has_value());
   ASSERT_TRUE(reply->ok()) << reply->error();
@@ -233,17 +235,88 @@ TEST(DaemonPersistence, SaveResetAndLoadOverControl) {
   ASSERT_TRUE(io::ReadMapFile(path, &file, &error)) << error;
   EXPECT_EQ(GetMap(&d).aps_size(), file.map().aps_size());
 
-  v1::Request relative;
-  relative.mutable_save_map()->set_path("relative/path.map");
-  reply = d.Request(relative);
+  v1::Request no_dir;
+  no_dir.mutable_save_map()->set_path("no/such/dir.map");
+  reply = d.Request(no_dir);
   ASSERT_TRUE(reply.has_value());
   EXPECT_FALSE(reply->ok());
   v1::Request missing;
-  missing.mutable_load_map()->set_path(d.dir() + "/missing.map");
+  missing.mutable_load_map()->set_path("missing.map");
   reply = d.Request(missing);
   ASSERT_TRUE(reply.has_value());
   EXPECT_FALSE(reply->ok());
   EXPECT_NE(reply->error().find("missing.map"), std::string::npos) << reply->error();
+  EXPECT_EQ(d.Terminate(std::chrono::seconds(2)), 0);
+}
+
+// The control socket reaches map files in the state directory, and in the
+// directories persistence.map_dirs lists, only: every other path is refused
+// with its rule named and counted, and no file appears there.
+TEST(DaemonPersistence, MapPathsOverControlStayInsideTheDaemonsDirectories) {
+  DaemonProcess d;
+  namespace fs = std::filesystem;
+  fs::create_directories(d.state_dir());
+  fs::create_directories(d.dir() + "/maps");
+  fs::create_directories(d.dir() + "/elsewhere");
+  fs::create_directory_symlink(d.dir() + "/elsewhere", d.state_dir() + "/out");
+  d.SetConfig("persistence { map_dirs: \"" + d.dir() + "/maps\" }\n");
+  std::string error;
+  ASSERT_TRUE(d.Start(&error)) << error;
+  auto request = [&](bool save, const std::string& path) {
+    v1::Request req;
+    if (save) {
+      req.mutable_save_map()->set_path(path);
+    } else {
+      req.mutable_load_map()->set_path(path);
+    }
+    auto reply = d.Request(req);
+    EXPECT_TRUE(reply.has_value()) << path;
+    return reply.value_or(v1::Reply());
+  };
+
+  // Allowed: a name (the state directory), an absolute path in a listed directory.
+  v1::Reply r = request(true, "named.map");
+  EXPECT_TRUE(r.ok()) << r.error();
+  EXPECT_TRUE(fs::exists(d.state_dir() + "/named.map"));
+  const std::string listed = d.dir() + "/maps/listed.map";
+  r = request(true, listed);
+  EXPECT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r.path(), listed);
+  r = request(false, listed);
+  EXPECT_TRUE(r.ok()) << r.error();
+
+  // Refused, each naming its rule; nothing is written outside.
+  r = request(true, "../escape.map");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("'..' is not allowed"), std::string::npos) << r.error();
+  EXPECT_FALSE(fs::exists(d.dir() + "/escape.map"));
+  r = request(true, d.dir() + "/elsewhere/absolute.map");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("absolute paths must lie in the state directory"), std::string::npos)
+      << r.error();
+  EXPECT_FALSE(fs::exists(d.dir() + "/elsewhere/absolute.map"));
+  r = request(true, "out/through-link.map");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("through a symlink"), std::string::npos) << r.error();
+  EXPECT_FALSE(fs::exists(d.dir() + "/elsewhere/through-link.map"));
+  // load_map would follow a symlinked file out of the state directory.
+  fs::copy_file(listed, d.dir() + "/elsewhere/secret.map");
+  fs::create_symlink(d.dir() + "/elsewhere/secret.map", d.state_dir() + "/secret.map");
+  r = request(false, "secret.map");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("is a symlink leading out of"), std::string::npos) << r.error();
+  r = request(false, "/etc/passwd");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("absolute paths must lie in"), std::string::npos) << r.error();
+
+  const auto s = WaitForStatus(
+      &d,
+      [](const v1::Status& st) { return MapValue(st.rejected(), "control/path_symlink") >= 2; },
+      std::chrono::seconds(5));
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(MapValue(s->rejected(), "control/path_parent"), 1u);
+  EXPECT_EQ(MapValue(s->rejected(), "control/path_outside"), 2u);
+  EXPECT_EQ(MapValue(s->rejected(), "control/path_symlink"), 2u);
   EXPECT_EQ(d.Terminate(std::chrono::seconds(2)), 0);
 }
 

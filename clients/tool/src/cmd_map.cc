@@ -1,8 +1,4 @@
 // viwid map [print|export FILE|save [PATH]|load [PATH]]
-#include <limits.h>
-#include <stdlib.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,17 +11,6 @@
 #include "viwid/tool/daemon_options.h"
 
 namespace viwid::tool {
-namespace {
-
-// The daemon resolves paths in its own working directory; send absolute ones.
-std::string Absolute(const std::string& path) {
-  if (path.empty() || path[0] == '/') return path;
-  char cwd[PATH_MAX];
-  if (!getcwd(cwd, sizeof(cwd))) throw std::runtime_error("cannot determine the working directory");
-  return std::string(cwd) + "/" + path;
-}
-
-}  // namespace
 
 int CmdMap(int argc, char** argv) {
   ArgParser p("map", "[print | export FILE | save [PATH] | load [PATH]] [--endpoint URL]",
@@ -34,7 +19,8 @@ int CmdMap(int argc, char** argv) {
               "  export FILE  write it here as CSV (ap_id,x,y,z) or, for *.json, JSON\n"
               "  save [PATH]  have the daemon write its map file (default: its checkpoint)\n"
               "  load [PATH]  have the daemon replace its map with a map file\n"
-              "save/load paths are on the daemon's machine; relative ones are made absolute.");
+              "save/load paths are on the daemon's machine: a file name in its state\n"
+              "directory, or an absolute path in a directory its persistence.map_dirs lists.");
   p.AddPositional("action", "print, export, save or load", false);
   p.AddPositional("path", "file for export/save/load", false);
   AddDaemonOptions(p, "the daemon's control endpoint (default: the daemon's default)");
@@ -71,7 +57,8 @@ int CmdMap(int argc, char** argv) {
     return 0;
   }
   if (action == "save" || action == "load") {
-    const std::string path = Absolute(p.Get("path"));
+    // Sent as given: the daemon resolves names in its state directory.
+    const std::string path = p.Has("path") ? p.Get("path") : "";
     const auto r = action == "save" ? control.SaveMap(path) : control.LoadMap(path);
     if (!r) throw std::runtime_error(r.error());
     std::cout << (action == "save" ? "saved " : "loaded ") << *r << "\n";

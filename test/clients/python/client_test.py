@@ -84,13 +84,16 @@ class DaemonTest(unittest.TestCase):
         self.assertGreaterEqual(status.uptime_s, 0)
         ap_map = self.control.get_map()
         self.assertEqual(len(ap_map.aps), 0)
-        path = os.path.join(self.dir, "saved.map")
-        self.assertEqual(self.control.save_map(path), path)
+        path = os.path.join(self.dir, "state", "saved.map")
+        self.assertEqual(self.control.save_map("saved.map"), path)
         self.assertTrue(os.path.exists(path))
         self.assertEqual(self.control.load_map(path), path)
         self.control.reset(keep_map=False)
         with self.assertRaises(viwid.ControlError):
-            self.control.load_map(os.path.join(self.dir, "missing.map"))
+            self.control.load_map("missing.map")
+        with self.assertRaises(viwid.ControlError):  # outside the state directory
+            self.control.save_map(os.path.join(self.dir, "outside.map"))
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "outside.map")))
 
     def test_bad_input_is_counted_not_fatal(self):
         with viwid.Publisher(self.eps.input) as pub:
