@@ -164,6 +164,8 @@ TEST(ConfigTest, RangeChecksNameTheField) {
       {"limits { queue_capacity: 0 }", "limits.queue_capacity"},
       {"publish { map_interval_s: 0 }", "publish.map_interval_s"},
       {"persistence { checkpoint_interval_s: 0 }", "persistence.checkpoint_interval_s"},
+      {"persistence { map_dirs: \"maps\" }", "persistence.map_dirs"},
+      {"persistence { map_dirs: \"/srv/maps\" map_dirs: \"\" }", "persistence.map_dirs"},
   };
   for (const Bad& b : cases) {
     v1::DaemonConfig c;
