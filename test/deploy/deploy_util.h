@@ -63,7 +63,8 @@ class Child {
 // A fresh directory under $TMPDIR (or /tmp), removed with its contents.
 class TempDir {
  public:
-  explicit TempDir(const std::string& tag);
+  // Below $TMPDIR (else /tmp), or below `base` when given.
+  explicit TempDir(const std::string& tag, const std::string& base = "");
   ~TempDir();
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
@@ -75,6 +76,8 @@ class TempDir {
 
 std::string ReadFile(const std::string& path);  // "" if unreadable
 bool WriteFile(const std::string& path, const std::string& content);
+// Copies a file and makes the copy executable (0755).
+bool CopyExecutable(const std::string& from, const std::string& to);
 bool IsSocket(const std::string& path);
 bool Exists(const std::string& path);
 std::vector<std::string> SplitLines(const std::string& text);

@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <functional>
 #include <regex>
 #include <set>
@@ -94,9 +95,23 @@ class Sandbox : public ::testing::Test {
     EXPECT_TRUE(ns.ok());
     std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512", "-o",
                                      trace_path(),         "--"};
+    // viwidd and the shipped configuration run from copies in the sandbox's
+    // directory, never from the clone: the rules are about the paths of the
+    // installed daemon (/usr/bin/viwidd, /etc/viwid), and a clone under a
+    // home directory is hidden by ProtectHome= itself.
+    const std::string exe = dir_.path() + "/viwidd";
+    const std::string shipped_copy = dir_.path() + "/viwidd.textproto";
+    EXPECT_TRUE(CopyExecutable(viwidd_, exe));
+    EXPECT_TRUE(WriteFile(shipped_copy,
+                          ReadFile(BuildPaths::SourceDir() + "/deploy/viwidd.textproto")));
     for (const std::string& a : ExecStartArgv(SourceUnit())) {
-      const bool shipped = a == BuildPaths::SourceDir() + "/deploy/viwidd.textproto";
-      argv.push_back(shipped && !config.empty() ? config : a);
+      if (a == BuildPaths::Viwidd()) {
+        argv.push_back(exe);
+      } else if (a == BuildPaths::SourceDir() + "/deploy/viwidd.textproto") {
+        argv.push_back(config.empty() ? shipped_copy : config);
+      } else {
+        argv.push_back(a);
+      }
     }
     // The environment systemd gives the service (HOME of the postinst's user).
     Child tracer(argv,
@@ -184,8 +199,11 @@ class Sandbox : public ::testing::Test {
 
   std::string trace_path() const { return dir_.path() + "/trace"; }
 
-  TempDir dir_{"sandbox"};
+  // Below /tmp, not $TMPDIR: the directory stands in for the unit's state and
+  // runtime directories, and a $TMPDIR under a home directory is hidden.
+  TempDir dir_{"sandbox", "/tmp"};
   std::string run_, state_;
+  std::string viwidd_ = BuildPaths::Viwidd();  // the daemon as built (copied to run)
 };
 
 // Every system call, socket family, mapping and path in `log` is one the
@@ -258,6 +276,30 @@ TEST_F(Sandbox, TheCurveZmqPathIsAllowedByTheUnit) {
   const StraceLog log = TraceCurveSession();
   EXPECT_TRUE(log.socket_families.count("AF_INET") + log.socket_families.count("AF_INET6") > 0)
       << "no TCP socket in the CurveZMQ session?";
+  ExpectAllowedByTheUnit(log, run_, state_);
+}
+
+// A clone under a home directory, where most people clone: its viwidd is
+// below $HOME, which ProtectHome= hides. The daemon as built here is copied
+// there, started from there as the session above starts it, asked for its
+// status and stopped; the trace must pass the same rules. (Run directly from
+// the clone, the trace's execve is below $HOME and fails them.)
+TEST_F(Sandbox, ADaemonBuiltUnderAHomeDirectoryPassesToo) {
+  const char* home_env = std::getenv("HOME");
+  const std::string home = home_env ? home_env : "";
+  if (!Under(home, "/home") && !Under(home, "/root")) {
+    GTEST_SKIP() << "$HOME (" << home << ") is not below /home or /root";
+  }
+  TempDir clone("clone", home);
+  if (clone.path().empty()) GTEST_SKIP() << "cannot write below $HOME (" << home << ")";
+  viwidd_ = clone.path() + "/viwidd";
+  ASSERT_TRUE(CopyExecutable(BuildPaths::Viwidd(), viwidd_));
+  const StraceLog log = TraceDaemon("", [&] {
+    const CommandResult status =
+        RunCommand({BuildPaths::ViwidTool(), "status", "--runtime-dir", run_});
+    EXPECT_EQ(status.exit_status, 0) << status.output;
+  });
+  ASSERT_FALSE(log.paths.empty());
   ExpectAllowedByTheUnit(log, run_, state_);
 }
 
