@@ -1,5 +1,5 @@
 // Where the control socket's save_map / load_map may read and write
-// (docs/daemon.md, "Map files"). A client that may send requests — a local
+// (docs/daemon.md, "Control"). A client that may send requests — a local
 // user, or a remote one with a CurveZMQ key — must not make the daemon, which
 // may run as root, create or read files outside its own state:
 //
