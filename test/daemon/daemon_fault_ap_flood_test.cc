@@ -122,8 +122,8 @@ TEST(DaemonFaultApFlood, AFloodOfApIdentitiesIsEvictedAndChangesNothing) {
   // buffering that is not heard while more flood identities than there are
   // buffering slots arrive (~1.5 s of this flood) is evicted too and comes
   // back with its next bearing, counted again (losing what it had
-  // buffered): measured 2 (this run's APs have gaps of 7.9 and 11.9 s); the
-  // map and the poses below still match the quiet run's.
+  // buffered): measured 2 more (this run's APs go unheard for up to 7.9 and
+  // 11.9 s); the map and the poses below still match the quiet run's.
   EXPECT_EQ(MapValue(attacked.status.rejected(), "bearing/too_many_aps"), 0u)
       << attacked.status.DebugString();
   const uint64_t evicted = MapValue(attacked.status.counters(), "estimator/aps_evicted_total");
