@@ -7,7 +7,8 @@ set(VIWID_DAEMON_UNIT_TESTS
   queues_test
   endpoint_policy_test
   zap_protocol_test
-  translate_test)
+  translate_test
+  map_path_test)
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_executable(daemon_${t} ${t}.cc)
   target_link_libraries(daemon_${t} PRIVATE viwid_daemon viwid_io GTest::gtest_main viwid_warnings)
@@ -73,7 +74,7 @@ add_library(viwid_daemon_fault_helpers STATIC fault_helpers.cc)
 target_link_libraries(viwid_daemon_fault_helpers PUBLIC viwid_daemon_sim_feed
                       viwid_daemon_test_harness viwid_io PRIVATE viwid_warnings)
 foreach(t daemon_fault_state_dir_test daemon_fault_kill_test daemon_fault_producer_test
-          daemon_fault_clock_test daemon_fault_ap_return_test)
+          daemon_fault_clock_test daemon_fault_ap_return_test daemon_fault_ap_flood_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon_fault_helpers GTest::gtest_main viwid_warnings)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
