@@ -12,7 +12,10 @@ namespace {
 
 constexpr Validation kValid{};
 
-Validation CheckTimestamp(int64_t t_ns, const ValidationLimits& limits) {
+// The sensor time has explicit presence (sensors.proto): absent is missing,
+// 0 is a time like any other (logs that count from 0).
+Validation CheckTimestamp(bool present, int64_t t_ns, const ValidationLimits& limits) {
+  if (!present) return {Reason::kMissingField, "timestamp_ns"};
   if (t_ns < limits.min_timestamp_ns || t_ns >= limits.max_timestamp_ns) {
     return {Reason::kBadTimestamp, "timestamp_ns"};
   }
@@ -118,7 +121,7 @@ Validation CheckCovariance6(const google::protobuf::RepeatedField<double>& c, co
 }  // namespace
 
 Validation ValidateCsiPacket(const v1::CsiPacket& msg, const ValidationLimits& limits) {
-  Validation r = CheckTimestamp(msg.timestamp_ns(), limits);
+  Validation r = CheckTimestamp(msg.has_timestamp_ns(), msg.timestamp_ns(), limits);
   if (!r.ok()) return r;
   r = CheckIdentifier(msg.transmitter_mac(), true, "transmitter_mac", limits);
   if (!r.ok()) return r;
@@ -157,7 +160,7 @@ Validation ValidateCsiPacket(const v1::CsiPacket& msg, const ValidationLimits& l
 }
 
 Validation ValidateBearing(const v1::Bearing& msg, const ValidationLimits& limits) {
-  Validation r = CheckTimestamp(msg.timestamp_ns(), limits);
+  Validation r = CheckTimestamp(msg.has_timestamp_ns(), msg.timestamp_ns(), limits);
   if (!r.ok()) return r;
   r = CheckIdentifier(msg.ap_mac(), true, "ap_mac", limits);
   if (!r.ok()) return r;
@@ -177,7 +180,7 @@ Validation ValidateBearing(const v1::Bearing& msg, const ValidationLimits& limit
 }
 
 Validation ValidateOdometry(const v1::Odometry& msg, const ValidationLimits& limits) {
-  Validation r = CheckTimestamp(msg.timestamp_ns(), limits);
+  Validation r = CheckTimestamp(msg.has_timestamp_ns(), msg.timestamp_ns(), limits);
   if (!r.ok()) return r;
   // An absent position is the origin (proto3 semantics); an absent orientation
   // would be the zero quaternion, which is no rotation at all.

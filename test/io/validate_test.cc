@@ -126,7 +126,7 @@ TEST(ValidateTest, CsiPacket) {
   ExpectRejections<M>(
       GoodCsi(), ValidateCsiPacket,
       {
-          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+          {"no time", [](M* m) { m->clear_timestamp_ns(); }, Reason::kMissingField,
            "timestamp_ns"},
           {"negative time", [](M* m) { m->set_timestamp_ns(-5); }, Reason::kBadTimestamp,
            "timestamp_ns"},
@@ -233,7 +233,7 @@ TEST(ValidateTest, Bearing) {
   ExpectRejections<M>(
       GoodBearing(), ValidateBearing,
       {
-          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+          {"no time", [](M* m) { m->clear_timestamp_ns(); }, Reason::kMissingField,
            "timestamp_ns"},
           {"no mac", [](M* m) { m->clear_ap_mac(); }, Reason::kBadIdentifier, "ap_mac"},
           {"bad receiver", [](M* m) { m->set_receiver_id(std::string(100, 'r')); },
@@ -263,7 +263,7 @@ TEST(ValidateTest, Odometry) {
   ExpectRejections<M>(
       GoodOdometry(), ValidateOdometry,
       {
-          {"zero time", [](M* m) { m->set_timestamp_ns(0); }, Reason::kBadTimestamp,
+          {"no time", [](M* m) { m->clear_timestamp_ns(); }, Reason::kMissingField,
            "timestamp_ns"},
           {"no pose", [](M* m) { m->clear_pose(); }, Reason::kMissingField, "pose"},
           {"no orientation", [](M* m) { m->mutable_pose()->clear_orientation(); },
@@ -330,6 +330,30 @@ TEST(ValidateTest, OdometryVariantsAccepted) {
   m = GoodOdometry();
   for (int i : {14, 21, 28}) m.set_increment_covariance(i, 0.0);
   EXPECT_TRUE(ValidateOdometry(m).ok());
+}
+
+// Logs that count from 0: time 0 is a time, and it survives the wire (the
+// timestamps have explicit presence, so 0 is not "unset").
+TEST(ValidateTest, TimeZeroIsValidAndDistinctFromAbsentOnTheWire) {
+  v1::Envelope e;
+  *e.mutable_odometry() = GoodOdometry();
+  e.mutable_odometry()->set_timestamp_ns(0);
+  v1::Envelope parsed;
+  ASSERT_TRUE(parsed.ParseFromString(e.SerializeAsString()));
+  EXPECT_TRUE(parsed.odometry().has_timestamp_ns());
+  EXPECT_TRUE(ValidateEnvelope(parsed).ok()) << ToString(ValidateEnvelope(parsed).reason);
+  parsed.mutable_odometry()->clear_timestamp_ns();
+  ASSERT_TRUE(parsed.ParseFromString(parsed.SerializeAsString()));
+  EXPECT_EQ(ValidateEnvelope(parsed).reason, Reason::kMissingField);
+
+  v1::Bearing b = GoodBearing();
+  b.set_timestamp_ns(0);
+  EXPECT_TRUE(ValidateBearing(b).ok());
+  b.set_timestamp_ns(-1);
+  EXPECT_EQ(ValidateBearing(b).reason, Reason::kBadTimestamp);
+  v1::CsiPacket c = GoodCsi();
+  c.set_timestamp_ns(0);
+  EXPECT_TRUE(ValidateCsiPacket(c).ok());
 }
 
 TEST(ValidateTest, EnvelopeDispatchesAndRefusesOutputs) {

@@ -24,7 +24,7 @@ enum class Reason {
   kOk = 0,
   kParseError,              // bytes are not a serialized Envelope
   kTooLarge,                // more bytes than the configured limit
-  kMissingField,            // required part absent (payload, pose, orientation, frequency)
+  kMissingField,            // required part absent (payload, time, pose, orientation, frequency)
   kOutputPayload,           // an output message (pose, map, ...) sent to the input socket
   kNonFinite,               // NaN or infinity in a numeric field
   kNonUnitQuaternion,       // | |q| - 1 | above the tolerance (or q = 0)
@@ -36,7 +36,7 @@ enum class Reason {
   kBandwidthMismatch,       // subcarrier table or indices don't fit the bandwidth
   kBadSubcarrierIndices,    // custom indices repeated or beyond the FFT size
   kBadIdentifier,           // MAC / receiver / frame id not 1..64 printable ASCII
-  kBadTimestamp,            // timestamp_ns <= 0 or after the year 2200
+  kBadTimestamp,            // timestamp_ns < 0 or after the year 2200
   kUnknownEnum,             // another enum field holds a value this build doesn't know
   kBadCovariance,           // size not 0/36, non-finite, asymmetric or not PSD
   kOutOfRange,              // a finite value outside its physical range (RSSI, sigma, ...)
@@ -86,8 +86,9 @@ struct ValidationLimits {
   // indices must lie in [-max_subcarriers/2, max_subcarriers/2].
   uint32_t max_subcarriers = 512;
   size_t max_identifier_chars = 64;
-  // Sensor time window: after the epoch and before 2200-01-01T00:00:00Z.
-  int64_t min_timestamp_ns = 1;
+  // Sensor time window: [the epoch, 2200-01-01T00:00:00Z). 0 is valid (logs
+  // that count from 0); a missing timestamp is kMissingField, not time 0.
+  int64_t min_timestamp_ns = 0;
   int64_t max_timestamp_ns = INT64_C(7258118400) * INT64_C(1000000000);
   double quaternion_norm_tolerance = 1e-3;  // accepted: | |q| - 1 | <= this
   double max_abs_position_m = 1e6;          // each coordinate
