@@ -124,6 +124,7 @@ class EstimatorLoop {
     EstimatorSnapshot s;
     s.stats = pipeline_->Stats();
     s.timing = timer_.Summary();
+    s.has_sensor_time = pipeline_->has_sensor_time();
     s.last_sensor_time_ns = pipeline_->last_sensor_time_ns();
     s.bearings_emitted = pipeline_->bearings_emitted();
     s.reorder_depth = pipeline_->reorder_depth();

@@ -35,7 +35,7 @@ v1::Status BuildStatus(const Runtime& rt) {
   s.set_num_aps(e.stats.num_aps);
   s.set_num_aps_active(e.stats.num_aps_active);
   s.set_prior_dimension(e.stats.prior_dimension);
-  s.set_last_sensor_time_ns(e.last_sensor_time_ns);
+  if (e.has_sensor_time) s.set_last_sensor_time_ns(e.last_sensor_time_ns);
   s.set_bearings_emitted(e.bearings_emitted);
   auto& other = *s.mutable_counters();
   other["estimator/keyframes_marginalized"] = e.stats.keyframes_marginalized;

@@ -163,7 +163,7 @@ int CmdSimulate(int argc, char** argv) {
   const std::string output = p.Get("output"), stem = StemOf(output);
   v1::RecordingHeader header;
   header.set_producer(std::string("viwid simulate ") + io::Version());
-  header.set_start_time_ns(run.truth.empty() ? 0 : run.truth.front().t_ns);
+  if (!run.truth.empty()) header.set_start_time_ns(run.truth.front().t_ns);
   header.set_description("simulated scenario '" + cfg.name + "'");
   auto& md = *header.mutable_metadata();
   md["scenario"] = cfg.name;

@@ -54,7 +54,8 @@ std::string Summary(const v1::Status& s) {
                 static_cast<unsigned long long>(s.bearings_emitted()));
   out << buf;
   out << "sensor time: "
-      << (s.last_sensor_time_ns() ? FormatNsAsSeconds(s.last_sensor_time_ns()) : std::string("-"))
+      << (s.has_last_sensor_time_ns() ? FormatNsAsSeconds(s.last_sensor_time_ns())
+                                      : std::string("-"))
       << " s\n";
   out << "state dir: " << s.state_dir();
   if (s.last_checkpoint_unix_ns() > 0) {

@@ -78,6 +78,8 @@ class Pipeline {
   }
 
   size_t reorder_depth() const { return buffer_.size(); }
+  // Newest odometry time, valid once has_sensor_time() (0 is a valid time).
+  bool has_sensor_time() const { return ordering_.has_odometry(); }
   int64_t last_sensor_time_ns() const { return ordering_.newest_odometry_ns(); }
   uint64_t bearings_emitted() const { return bearings_emitted_; }
   const PipelineOptions& options() const { return options_; }

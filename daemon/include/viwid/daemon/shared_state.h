@@ -38,6 +38,7 @@ class SolveTimer {
 struct EstimatorSnapshot {
   est::EstimatorStats stats;
   v1::SolveTiming timing;
+  bool has_sensor_time = false;  // last_sensor_time_ns is valid (0 is a valid time)
   int64_t last_sensor_time_ns = 0;
   uint64_t bearings_emitted = 0;
   uint64_t reorder_depth = 0;
