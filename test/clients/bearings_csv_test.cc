@@ -1,4 +1,5 @@
-// Bearings CSV import: header, malformed lines named by line number, unsorted rows.
+// Bearings CSV import: columns found by header name, the optional
+// front_back_ambiguous column, malformed lines named by line number, unsorted rows.
 #include "viwid/tool/bearings_csv.h"
 
 #include <gtest/gtest.h>
@@ -42,10 +43,10 @@ TEST(BearingsCsv, WrapsMinusPiToPi) {
 }
 
 TEST(BearingsCsv, MalformedLinesAreNamedByLineNumber) {
-  EXPECT_EQ(ErrorOf("time,ap,b,r\n1,a,0,-50\n"),
-            "b.csv:1: expected the header 't,ap_id,bearing_rad,rssi_dbm'");
+  EXPECT_EQ(ErrorOf("time,ap,b,r\n1,a,0,-50\n").rfind("b.csv:1: the header has no column 't'", 0),
+            0u);
   EXPECT_EQ(ErrorOf("t,ap_id,bearing_rad,rssi_dbm\n1,a,0,-50\n2,a,0\n"),
-            "b.csv:3: expected 4 fields 't,ap_id,bearing_rad,rssi_dbm', got 3");
+            "b.csv:3: expected at least 4 fields (as the header's columns), got 3");
   EXPECT_NE(ErrorOf("t,ap_id,bearing_rad,rssi_dbm\n\n1,a,zero,-50\n").find("b.csv:3: bearing_rad"),
             std::string::npos);
   EXPECT_NE(ErrorOf("t,ap_id,bearing_rad,rssi_dbm\n1,a,0,-500\n").find("b.csv:2: rssi_dbm"),
@@ -57,6 +58,43 @@ TEST(BearingsCsv, MalformedLinesAreNamedByLineNumber) {
   EXPECT_NE(ErrorOf("t,ap_id,bearing_rad,rssi_dbm\n1,a,180,-50\n").find("b.csv:2: bearing_rad 180"),
             std::string::npos);
   EXPECT_NE(ErrorOf("").find("no header"), std::string::npos);
+}
+
+TEST(BearingsCsv, ColumnsAreFoundByHeaderNameInAnyOrder) {
+  const auto rows = ParseBearingsCsv(
+      "rssi_dbm,bearing_rad,channel,front_back_ambiguous,ap_id,t\n"
+      "-50,0.25,36,1,ap-1,12.5\n"
+      "-61,-0.5,36,0,ap-2,13\n",
+      "b.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].t_ns, INT64_C(12500000000));
+  EXPECT_EQ(rows[0].ap_id, "ap-1");
+  EXPECT_DOUBLE_EQ(rows[0].azimuth_rad, 0.25);
+  EXPECT_DOUBLE_EQ(rows[0].rssi_dbm, -50);
+  EXPECT_TRUE(rows[0].front_back_ambiguous);
+  EXPECT_EQ(rows[1].ap_id, "ap-2");
+  EXPECT_DOUBLE_EQ(rows[1].azimuth_rad, -0.5);
+  EXPECT_FALSE(rows[1].front_back_ambiguous);
+  // Without the column nothing is ambiguous.
+  EXPECT_FALSE(ParseBearingsCsv("t,ap_id,bearing_rad,rssi_dbm\n1,a,0,-50\n", "x")[0]
+                   .front_back_ambiguous);
+}
+
+TEST(BearingsCsv, FrontBackAmbiguousIsZeroOrOneAndHeaderColumnsAreUnique) {
+  const std::string header = "t,ap_id,bearing_rad,rssi_dbm,front_back_ambiguous\n";
+  for (const char* bad : {"2", "true", "", "-1"}) {
+    EXPECT_EQ(ErrorOf(header + "1,a,0,-50,1\n1,a,0,-50," + bad + "\n"),
+              std::string("b.csv:3: front_back_ambiguous '") + bad + "' is not 0 or 1")
+        << bad;
+  }
+  // A row must hold every column the header uses, the last one included.
+  EXPECT_EQ(ErrorOf(header + "1,a,0,-50\n"),
+            "b.csv:2: expected at least 5 fields (as the header's columns), got 4");
+  EXPECT_EQ(ErrorOf("t,ap_id,t,bearing_rad,rssi_dbm\n1,a,1,0,-50\n"),
+            "b.csv:1: column 't' is named twice in the header");
+  EXPECT_EQ(ErrorOf("t,ap_id,bearing_rad,front_back_ambiguous\n1,a,0,1\n")
+                .rfind("b.csv:1: the header has no column 'rssi_dbm'", 0),
+            0u);
 }
 
 TEST(BearingsCsv, UnsortedRowsAreSortedAndReported) {

@@ -1,5 +1,6 @@
 // `viwid import`: each format into one recording, malformed lines named by
-// line number, unsorted input sorted and reported, bad CSI packets skipped.
+// line number, unsorted input sorted and reported, bad CSI packets skipped,
+// front/back ambiguous bearings.
 #include <gtest/gtest.h>
 
 #include <complex>
@@ -7,6 +8,7 @@
 
 #include "npy_test_util.h"
 #include "tool_runner.h"
+#include "viwid/daemon/translate.h"
 #include "viwid/io/recording.h"
 #include "viwid/io/validate.h"
 #include "viwid/tool/errors.h"
@@ -227,6 +229,43 @@ TEST_F(ImportTest, CsiValuesThatDoNotFitAreErrorsNotCasts) {
   expect_error({{"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))},
                 {"H", MakeNpy("<c8", {1, n, 20, 1}, Bytes(wide))}},
                "20 rx");
+}
+
+TEST_F(ImportTest, FrontBackAmbiguityReachesTheEstimatorsInput) {
+  Write("o.tum", kTum);
+  Write("b.csv",
+        "t,ap_id,bearing_rad,rssi_dbm,front_back_ambiguous\n"
+        "100.05,ap-2,-1.0,-60,0\n"
+        "100.25,ap-1,0.5,-48,1\n");
+  ASSERT_EQ(Viwid({"import", "--odometry", Path("o.tum"), "--bearings", Path("b.csv"),
+                   "--output", Path("r.viwidrec")}),
+            0);
+  // The recording carries it, and the daemon's translation (what `viwid run`
+  // and viwidd hand the estimator) keeps it.
+  size_t bearings = 0;
+  for (const v1::Envelope& e : ReadBack("r.viwidrec")) {
+    if (!e.has_bearing()) continue;
+    ++bearings;
+    const bool expected = e.bearing().ap_mac() == "ap-1";
+    EXPECT_EQ(e.bearing().front_back_ambiguous(), expected) << e.bearing().ap_mac();
+    EXPECT_EQ(daemon::ToBearingMeasurement(e.bearing()).front_back_ambiguous, expected);
+  }
+  EXPECT_EQ(bearings, 2u);
+
+  // --front-back-ambiguous: the whole file, whatever the column says.
+  ASSERT_EQ(Viwid({"import", "--odometry", Path("o.tum"), "--bearings", Path("b.csv"),
+                   "--front-back-ambiguous", "--output", Path("all.viwidrec")}),
+            0);
+  bearings = 0;
+  for (const v1::Envelope& e : ReadBack("all.viwidrec")) {
+    if (!e.has_bearing()) continue;
+    ++bearings;
+    EXPECT_TRUE(daemon::ToBearingMeasurement(e.bearing()).front_back_ambiguous);
+  }
+  EXPECT_EQ(bearings, 2u);
+  EXPECT_EQ(Viwid({"import", "--odometry", Path("o.tum"), "--front-back-ambiguous", "--output",
+                   Path("x.viwidrec")}),
+            2);  // usage: nothing to mark
 }
 
 }  // namespace

@@ -12,7 +12,40 @@
 namespace viwid::tool {
 namespace {
 
-constexpr const char* kColumns[4] = {"t", "ap_id", "bearing_rad", "rssi_dbm"};
+// Columns are found by their header name; the first four are required.
+enum Column { kTime, kApId, kBearing, kRssi, kAmbiguous, kColumnCount };
+constexpr const char* kColumns[kColumnCount] = {"t", "ap_id", "bearing_rad", "rssi_dbm",
+                                                "front_back_ambiguous"};
+constexpr int kRequiredColumns = 4;
+
+// Where each known column is in the file (-1: absent), from the header row.
+struct Layout {
+  int index[kColumnCount] = {-1, -1, -1, -1, -1};
+  size_t fields_needed = 0;  // 1 + the largest index in use
+};
+
+Layout ParseHeader(const std::vector<std::string>& f, const std::string& name, int lineno) {
+  Layout l;
+  for (size_t i = 0; i < f.size(); ++i) {
+    for (int c = 0; c < kColumnCount; ++c) {
+      if (f[i] != kColumns[c]) continue;
+      if (l.index[c] >= 0) {
+        throw InputError(name, lineno, "column '" + f[i] + "' is named twice in the header");
+      }
+      l.index[c] = static_cast<int>(i);
+      l.fields_needed = std::max(l.fields_needed, i + 1);
+    }
+  }
+  for (int c = 0; c < kRequiredColumns; ++c) {
+    if (l.index[c] < 0) {
+      throw InputError(name, lineno,
+                       std::string("the header has no column '") + kColumns[c] +
+                           "' (expected a header naming t,ap_id,bearing_rad,rssi_dbm in any "
+                           "order, optionally front_back_ambiguous)");
+    }
+  }
+  return l;
+}
 
 double WrapPi(double a) {
   // (-pi, pi]: remainder gives [-pi, pi], move -pi to pi.
@@ -31,6 +64,7 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
   std::string line;
   int lineno = 0;
   bool header_seen = false;
+  Layout layout;
   int64_t last_t = INT64_MIN;
   const io::ValidationLimits limits;
   while (std::getline(in, line)) {
@@ -39,37 +73,46 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
     if (body.empty()) continue;
     const std::vector<std::string> f = SplitFields(body, ',');
     if (!header_seen) {
-      if (f.size() < 4 || f[0] != kColumns[0] || f[1] != kColumns[1] || f[2] != kColumns[2] ||
-          f[3] != kColumns[3]) {
-        throw InputError(name, lineno, "expected the header 't,ap_id,bearing_rad,rssi_dbm'");
-      }
+      layout = ParseHeader(f, name, lineno);
       header_seen = true;
       continue;
     }
-    if (f.size() < 4) {
-      throw InputError(
-          name, lineno,
-          "expected 4 fields 't,ap_id,bearing_rad,rssi_dbm', got " + std::to_string(f.size()));
+    if (f.size() < layout.fields_needed) {
+      throw InputError(name, lineno,
+                       "expected at least " + std::to_string(layout.fields_needed) +
+                           " fields (as the header's columns), got " + std::to_string(f.size()));
     }
+    const std::string& t = f[static_cast<size_t>(layout.index[kTime])];
+    const std::string& ap_id = f[static_cast<size_t>(layout.index[kApId])];
+    const std::string& bearing = f[static_cast<size_t>(layout.index[kBearing])];
+    const std::string& rssi = f[static_cast<size_t>(layout.index[kRssi])];
     CsvBearing b;
-    if (!ParseSecondsToNs(f[0], &b.t_ns) || b.t_ns <= 0) {
-      throw InputError(name, lineno, "time '" + f[0] + "' is not a positive number of seconds");
+    if (!ParseSecondsToNs(t, &b.t_ns) || b.t_ns <= 0) {
+      throw InputError(name, lineno, "time '" + t + "' is not a positive number of seconds");
     }
-    if (!io::IsValidIdentifier(f[1], limits.max_identifier_chars)) {
-      throw InputError(name, lineno, "ap_id '" + f[1] + "' is not 1..64 printable characters without a comma");
+    if (!io::IsValidIdentifier(ap_id, limits.max_identifier_chars)) {
+      throw InputError(name, lineno,
+                       "ap_id '" + ap_id + "' is not 1..64 printable characters without a comma");
     }
-    b.ap_id = f[1];
-    if (!ParseFiniteDouble(f[2], &b.azimuth_rad)) {
-      throw InputError(name, lineno, "bearing_rad '" + f[2] + "' is not a finite number");
+    b.ap_id = ap_id;
+    if (!ParseFiniteDouble(bearing, &b.azimuth_rad)) {
+      throw InputError(name, lineno, "bearing_rad '" + bearing + "' is not a finite number");
     }
     if (std::abs(b.azimuth_rad) > 100.0) {
       // Likely degrees or garbage; wrapping would hide the mistake.
-      throw InputError(name, lineno, "bearing_rad " + f[2] + " is not an angle in radians");
+      throw InputError(name, lineno, "bearing_rad " + bearing + " is not an angle in radians");
     }
     b.azimuth_rad = WrapPi(b.azimuth_rad);
-    if (!ParseFiniteDouble(f[3], &b.rssi_dbm) || b.rssi_dbm < limits.min_rssi_dbm ||
+    if (!ParseFiniteDouble(rssi, &b.rssi_dbm) || b.rssi_dbm < limits.min_rssi_dbm ||
         b.rssi_dbm > limits.max_rssi_dbm) {
-      throw InputError(name, lineno, "rssi_dbm '" + f[3] + "' is not a number in [-150, 30]");
+      throw InputError(name, lineno, "rssi_dbm '" + rssi + "' is not a number in [-150, 30]");
+    }
+    if (layout.index[kAmbiguous] >= 0) {
+      const std::string& a = f[static_cast<size_t>(layout.index[kAmbiguous])];
+      if (a != "0" && a != "1") {
+        throw InputError(name, lineno, "front_back_ambiguous '" + a + "' is not 0 or 1");
+      }
+      b.front_back_ambiguous = a == "1";
     }
     if (b.t_ns < last_t) {
       ++rep.out_of_order;

@@ -12,13 +12,17 @@ int CmdImport(int argc, char** argv) {
   ArgParser p("import", "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R",
               "Turns plain files from a robot into a viwid recording:\n"
               "  odometry  TUM lines 't x y z qx qy qz qw' (t in seconds, odom <- body)\n"
-              "  bearings  CSV with header 't,ap_id,bearing_rad,rssi_dbm' (azimuth of the AP\n"
-              "            in the array frame, counter-clockwise from the array's +x)\n"
+              "  bearings  CSV whose header names the columns t,ap_id,bearing_rad,rssi_dbm\n"
+              "            (any order; azimuth of the AP in the array frame, counter-clockwise\n"
+              "            from the array's +x) and optionally front_back_ambiguous (0/1)\n"
               "  csi       WiROS-style .npz with H [packets, subcarriers, rx, tx], rssi, t\n"
               "All inputs must share one clock. Unsorted inputs are sorted (and reported);\n"
               "a malformed line stops the import with FILE:LINE and the reason.");
   p.AddOption("odometry", "O.tum", "odometry in TUM format (required)");
   p.AddOption("bearings", "B.csv", "bearings CSV");
+  p.AddFlag("front-back-ambiguous",
+            "every bearing of B.csv is front/back ambiguous (a linear array: the true "
+            "direction may be pi - azimuth), whatever its front_back_ambiguous column says");
   p.AddMultiOption("csi", "F.npz", "raw CSI archive(s)");
   p.AddOption("output", "R", "the recording to write (required)");
   p.AddOption("odometry-source", "KIND", "vio, lio, wheel or other", "other");
@@ -35,6 +39,10 @@ int CmdImport(int argc, char** argv) {
   ImportOptions o;
   o.odometry_tum = p.Get("odometry");
   o.bearings_csv = p.Get("bearings");
+  o.bearings_front_back_ambiguous = p.Has("front-back-ambiguous");
+  if (o.bearings_front_back_ambiguous && o.bearings_csv.empty()) {
+    throw UsageError("--front-back-ambiguous needs --bearings");
+  }
   o.csi_npz = p.GetAll("csi");
   o.output = p.Get("output");
   o.description = p.Get("description");
@@ -52,7 +60,11 @@ int CmdImport(int argc, char** argv) {
   const ImportReport r = Import(o);
   for (const std::string& w : r.warnings) std::cerr << "viwid import: warning: " << w << "\n";
   std::cout << "wrote " << o.output << ": " << r.records << " records (" << r.odometry
-            << " odometry, " << r.bearings << " bearings, " << r.csi << " CSI packets)\n";
+            << " odometry, " << r.bearings << " bearings";
+  if (r.ambiguous_bearings) {
+    std::cout << " of which " << r.ambiguous_bearings << " front/back ambiguous";
+  }
+  std::cout << ", " << r.csi << " CSI packets)\n";
   return 0;
 }
 

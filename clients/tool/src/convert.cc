@@ -44,6 +44,7 @@ v1::Envelope BearingEnvelope(const CsvBearing& b) {
   m->set_ap_mac(b.ap_id);
   m->set_azimuth_rad(b.azimuth_rad);
   m->set_rssi_dbm(b.rssi_dbm);
+  m->set_front_back_ambiguous(b.front_back_ambiguous);
   return e;
 }
 

@@ -72,13 +72,17 @@ ImportReport Import(const ImportOptions& o) {
 
   if (!o.bearings_csv.empty()) {
     BearingsReadReport br;
-    const std::vector<CsvBearing> bearings = ReadBearingsCsv(o.bearings_csv, &br);
+    std::vector<CsvBearing> bearings = ReadBearingsCsv(o.bearings_csv, &br);
     if (br.out_of_order) {
       rep.warnings.push_back(o.bearings_csv + ": " + std::to_string(br.out_of_order) +
                              " row(s) out of time order (first at line " +
                              std::to_string(br.first_out_of_order_line) + "); sorted");
     }
-    for (const CsvBearing& b : bearings) all.push_back(BearingEnvelope(b));
+    for (CsvBearing& b : bearings) {
+      if (o.bearings_front_back_ambiguous) b.front_back_ambiguous = true;
+      if (b.front_back_ambiguous) ++rep.ambiguous_bearings;
+      all.push_back(BearingEnvelope(b));
+    }
     rep.bearings = bearings.size();
     if (!bearings.empty()) check_span(o.bearings_csv, bearings.front().t_ns, bearings.back().t_ns);
   }

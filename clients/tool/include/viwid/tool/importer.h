@@ -14,6 +14,9 @@ namespace viwid::tool {
 struct ImportOptions {
   std::string odometry_tum;          // required
   std::string bearings_csv;          // optional
+  // Every bearing of the CSV is front/back ambiguous (a linear array),
+  // whatever its front_back_ambiguous column says.
+  bool bearings_front_back_ambiguous = false;
   std::vector<std::string> csi_npz;  // optional, any number
   NpzCsiOptions csi;
   v1::OdometrySource odometry_source = v1::ODOMETRY_SOURCE_OTHER;
@@ -23,6 +26,7 @@ struct ImportOptions {
 
 struct ImportReport {
   size_t odometry = 0, bearings = 0, csi = 0, records = 0;
+  size_t ambiguous_bearings = 0;  // bearings marked front/back ambiguous
   std::vector<std::string> warnings;  // unsorted input, dropped duplicates, skipped packets, ...
 };
 
