@@ -97,6 +97,15 @@ TEST(BearingsCsv, FrontBackAmbiguousIsZeroOrOneAndHeaderColumnsAreUnique) {
             0u);
 }
 
+TEST(BearingsCsv, TimeZeroIsATimeAndNegativeTimesAreRefused) {
+  const auto rows = ParseBearingsCsv("t,ap_id,bearing_rad,rssi_dbm\n0.0000,a,0,-50\n", "x");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].t_ns, 0);
+  EXPECT_EQ(ErrorOf("t,ap_id,bearing_rad,rssi_dbm\n0,a,0,-50\n-0.5,a,0,-50\n"),
+            "b.csv:3: time '-0.5' is negative: sensor times must be >= 0 (shift the log's clock "
+            "to start at 0 or later)");
+}
+
 TEST(BearingsCsv, UnsortedRowsAreSortedAndReported) {
   BearingsReadReport rep;
   const auto rows = ParseBearingsCsv(

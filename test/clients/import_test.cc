@@ -1,6 +1,7 @@
 // `viwid import`: each format into one recording, malformed lines named by
 // line number, unsorted input sorted and reported, bad CSI packets skipped,
-// front/back ambiguous bearings.
+// front/back ambiguous bearings, and logs in any time base >= 0 (0 included)
+// kept in that time base through `viwid run` and `viwid eval`.
 #include <gtest/gtest.h>
 
 #include <complex>
@@ -14,6 +15,7 @@
 #include "viwid/tool/errors.h"
 #include "viwid/tool/importer.h"
 #include "viwid/tool/text.h"
+#include "viwid/tool/tum.h"
 
 namespace viwid::tool {
 namespace {
@@ -266,6 +268,70 @@ TEST_F(ImportTest, FrontBackAmbiguityReachesTheEstimatorsInput) {
   EXPECT_EQ(Viwid({"import", "--odometry", Path("o.tum"), "--front-back-ambiguous", "--output",
                    Path("x.viwidrec")}),
             2);  // usage: nothing to mark
+}
+
+// A log's own time base (counting from 0, or Unix time) goes through import,
+// run and eval untouched: the estimate has one pose per odometry line, the
+// first included, at the input's times, and lines up with the input's files.
+TEST_F(ImportTest, LogsThatStartAtZeroOrUnixTimeKeepTheirTimeBase) {
+  for (const int64_t t0_s : {INT64_C(0), INT64_C(1000000000)}) {
+    SCOPED_TRACE(t0_s);
+    const int n = 30;  // 3 s at 10 Hz along x
+    std::string tum, csv = "t,ap_id,bearing_rad,rssi_dbm\n";
+    Trajectory truth;
+    for (int i = 0; i < n; ++i) {
+      const int64_t t_ns = t0_s * 1000000000 + int64_t{i} * 100000000;
+      tum += FormatNsAsSeconds(t_ns) + " " + std::to_string(0.1 * i) + " 0 0 0 0 0 1\n";
+      csv += FormatNsAsSeconds(t_ns) + ",ap-1," + std::to_string(0.5 + 0.01 * i) + ",-50\n";
+      truth.push_back({t_ns, Eigen::Isometry3d(Eigen::Translation3d(0.1 * i, 0, 0))});
+    }
+    Write("o.tum", tum);
+    Write("b.csv", csv);
+    ASSERT_EQ(Viwid({"import", "--odometry", Path("o.tum"), "--bearings", Path("b.csv"),
+                     "--output", Path("r.viwidrec")}),
+              0);
+    const auto env = ReadBack("r.viwidrec");
+    ASSERT_EQ(env.size(), 2u * n);
+    EXPECT_EQ(env.front().odometry().timestamp_ns(), truth.front().t_ns);
+    for (const v1::Envelope& e : env) EXPECT_TRUE(io::ValidateEnvelope(e).ok());
+
+    ASSERT_EQ(Viwid({"run", Path("r.viwidrec"), "--output", Path("est.tum")}), 0);
+    const Trajectory est = ReadTum(Path("est.tum"));
+    ASSERT_EQ(est.size(), truth.size());  // no first sample lost
+    for (size_t i = 0; i < est.size(); ++i) EXPECT_EQ(est[i].t_ns, truth[i].t_ns) << i;
+
+    ASSERT_EQ(Viwid({"eval", "--groundtruth", Path("o.tum"), "--estimate", Path("est.tum"),
+                     "--json", Path("eval.json")}),
+              0);
+    const std::string json = ReadFileText(Path("eval.json"));
+    EXPECT_NE(json.find("\"matched\":" + std::to_string(n) + ","), std::string::npos) << json;
+  }
+}
+
+TEST_F(ImportTest, NegativeTimesAreRefusedNamingTheLine) {
+  Write("neg.tum", "-0.5 0 0 0 0 0 0 1\n0.0 0.1 0 0 0 0 0 1\n");
+  Write("o.tum", "0 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n");
+  Write("neg.csv", "t,ap_id,bearing_rad,rssi_dbm\n0.05,a,0.5,-48\n-1e-3,a,0.5,-48\n");
+  const std::string reason =
+      "is negative: sensor times must be >= 0 (shift the log's clock to start at 0 or later)";
+  ImportOptions o;
+  o.output = Path("r.viwidrec");
+  o.odometry_tum = Path("neg.tum");
+  try {
+    Import(o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), Path("neg.tum") + ":1: time '-0.5' " + reason);
+  }
+  o.odometry_tum = Path("o.tum");
+  o.bearings_csv = Path("neg.csv");
+  try {
+    Import(o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), Path("neg.csv") + ":3: time '-1e-3' " + reason);
+  }
+  EXPECT_EQ(Viwid({"import", "--odometry", Path("neg.tum"), "--output", Path("r.viwidrec")}), 1);
 }
 
 }  // namespace

@@ -87,9 +87,7 @@ std::vector<CsvBearing> ParseBearingsCsv(const std::string& text, const std::str
     const std::string& bearing = f[static_cast<size_t>(layout.index[kBearing])];
     const std::string& rssi = f[static_cast<size_t>(layout.index[kRssi])];
     CsvBearing b;
-    if (!ParseSecondsToNs(t, &b.t_ns) || b.t_ns <= 0) {
-      throw InputError(name, lineno, "time '" + t + "' is not a positive number of seconds");
-    }
+    if (!ParseSecondsToNs(t, &b.t_ns)) throw InputError(name, lineno, BadSecondsReason(t));
     if (!io::IsValidIdentifier(ap_id, limits.max_identifier_chars)) {
       throw InputError(name, lineno,
                        "ap_id '" + ap_id + "' is not 1..64 printable characters without a comma");

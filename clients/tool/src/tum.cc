@@ -41,6 +41,17 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
   return true;
 }
 
+std::string BadSecondsReason(const std::string& text) {
+  char* end = nullptr;
+  const long double v = std::strtold(text.c_str(), &end);
+  if (!text.empty() && end == text.c_str() + text.size() && std::isfinite(v) && v < 0) {
+    return "time '" + text +
+           "' is negative: sensor times must be >= 0 (shift the log's clock to start at 0 or "
+           "later)";
+  }
+  return "time '" + text + "' is not a non-negative number of seconds";
+}
+
 std::string FormatNsAsSeconds(int64_t t_ns) {
   char buf[48];
   const char* sign = t_ns < 0 ? "-" : "";
@@ -69,7 +80,7 @@ Trajectory ParseTum(const std::string& text, const std::string& name, TumReadRep
     }
     StampedPose p;
     if (!ParseSecondsToNs(f[0], &p.t_ns)) {
-      throw InputError(name, lineno, "time '" + f[0] + "' is not a non-negative number of seconds");
+      throw InputError(name, lineno, BadSecondsReason(f[0]));
     }
     double v[7];
     for (int i = 0; i < 7; ++i) {

@@ -3,7 +3,7 @@
 //   t,ap_id,bearing_rad,rssi_dbm[,front_back_ambiguous]
 //   1700000000.10,aa:bb:cc:dd:ee:01,0.7853,-48.5,1
 //
-// t in seconds (the same clock as the odometry), ap_id any identifier of
+// t in seconds >= 0 (the same clock as the odometry), ap_id any identifier of
 // 1..64 printable characters (kept as given: it names the AP in the map),
 // bearing the azimuth of the AP in the robot's ARRAY frame, counter-clockwise
 // from the array's +x axis (wrapped to (-pi, pi] on import), rssi in dBm,
@@ -37,7 +37,7 @@ struct BearingsReadReport {
 // Reads and validates the file; rows are returned sorted by time (stable).
 // Throws InputError ("FILE:LINE: reason") on a header without the four
 // required columns (or naming one twice), a row with fewer fields than the
-// header's columns in use, a bad time, a non-finite number, a bad
+// header's columns in use, a negative time, a non-finite number, a bad
 // identifier, an RSSI outside [-150, 30] dBm or a front_back_ambiguous other
 // than 0 or 1.
 std::vector<CsvBearing> ReadBearingsCsv(const std::string& path,

@@ -50,6 +50,11 @@ std::string FormatTum(const Trajectory& trajectory);
 // long double. False if malformed, negative or out of range. Digits beyond
 // nanoseconds are rounded.
 bool ParseSecondsToNs(const std::string& text, int64_t* t_ns);
+// Why ParseSecondsToNs refused `text`, for "FILE:LINE: reason" messages: a
+// negative time is named as such (sensor times are >= 0 on the wire, so a log
+// whose clock starts below 0 must be shifted by its user), anything else is
+// "not a non-negative number of seconds".
+std::string BadSecondsReason(const std::string& text);
 // Formats nanoseconds as seconds with 9 decimals ("1700000000.000000000").
 std::string FormatNsAsSeconds(int64_t t_ns);
 
