@@ -28,6 +28,13 @@ target_include_directories(viwid_tool_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(viwid_tool_formats PUBLIC viwid_io viwid_proto Eigen3::Eigen
                       PRIVATE PkgConfig::LIBZIP viwid_warnings)
 
+# glog set up for executables that print user output: library messages
+# counted, not printed (include/viwid/tool/logging.h). The bench tools link it
+# too.
+add_library(viwid_tool_logging STATIC src/logging.cc)
+target_include_directories(viwid_tool_logging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(viwid_tool_logging PUBLIC glog::glog PRIVATE viwid_warnings)
+
 add_library(viwid_tool_core STATIC
   src/args.cc
   src/cmd_calibrate.cc
@@ -54,7 +61,7 @@ add_library(viwid_tool_core STATIC
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
-  PUBLIC viwid_tool_formats viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
+  PUBLIC viwid_tool_formats viwid_tool_logging viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
   PRIVATE PkgConfig::LIBZIP viwid_warnings)
 
 add_executable(viwid src/main.cc)

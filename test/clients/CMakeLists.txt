@@ -8,6 +8,7 @@ set(VIWID_CLIENT_TESTS
   eval_test.cc
   cli_test.cc
   import_test.cc
+  logging_test.cc
   npy_test.cc
   simulate_test.cc
   tum_test.cc)

@@ -8,6 +8,7 @@
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/daemon_options.h"
+#include "viwid/tool/logging.h"
 #include "viwid/tool/offline_run.h"
 #include "viwid/tool/progress.h"
 
@@ -60,6 +61,9 @@ int CmdRun(int argc, char** argv) {
   for (const auto& [k, v] : r.rejected) {
     std::printf("  rejected %s: %llu\n", k.c_str(), static_cast<unsigned long long>(v));
   }
+  // The estimator's and Ceres' warnings (e.g. a rank-deficient Jacobian when
+  // a covariance is not observable yet), counted instead of interleaved above.
+  std::fputs(ReportLibraryLogs().c_str(), stdout);
   if (!r.recording_error.empty()) {
     std::fflush(stdout);
     std::cerr << "viwid run: warning: " << r.recording_error

@@ -27,7 +27,8 @@ const std::vector<CommandInfo>& Commands() {
 namespace {
 
 void PrintOverview(std::ostream& out) {
-  out << "usage: viwid <command> [options]   (viwid <command> --help for its options)\n\n"
+  out << "usage: viwid [-v] <command> [options]   (viwid <command> --help for its options;\n"
+         "       -v prints the libraries' log messages, which are otherwise counted)\n\n"
          "viwid "
       << io::Version() << " — WiFi-bearing + odometry SLAM tools\n\ncommands:\n";
   for (const CommandInfo& c : Commands()) {

@@ -8,7 +8,8 @@
 #                                    by the truth (diagnosis of the linear array).
 if(TARGET viwid_est_testkit)
   add_library(viwid_est_bench_config STATIC bench_config.cc)
-  target_link_libraries(viwid_est_bench_config PUBLIC viwid_est_testkit PRIVATE viwid_warnings)
+  target_link_libraries(viwid_est_bench_config PUBLIC viwid_est_testkit viwid_tool_logging
+                        PRIVATE viwid_warnings)
   add_executable(viwid_bench_estimator_accuracy accuracy_bench.cc)
   target_link_libraries(viwid_bench_estimator_accuracy PRIVATE viwid_est_bench_config viwid_warnings)
   add_executable(viwid_bench_estimator_trace trace_bench.cc)
@@ -19,6 +20,6 @@ if(TARGET viwid_est_testkit)
 endif()
 if(TARGET viwid_est_testkit)
   add_executable(viwid_bench_estimator_latency latency_bench.cc)
-  target_link_libraries(viwid_bench_estimator_latency PRIVATE viwid_est_testkit benchmark::benchmark
-                        viwid_warnings)
+  target_link_libraries(viwid_bench_estimator_latency PRIVATE viwid_est_testkit viwid_tool_logging
+                        benchmark::benchmark viwid_warnings)
 endif()

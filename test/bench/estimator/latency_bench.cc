@@ -22,6 +22,7 @@
 
 #include "sim_runner.h"
 #include "viwid/sim/scenario.h"
+#include "viwid/tool/logging.h"
 
 namespace {
 
@@ -112,4 +113,13 @@ BENCHMARK(BM_UpdateLatency)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN, after the tools' glog set-up (Ceres' warnings counted,
+// not interleaved with the table).
+int main(int argc, char** argv) {
+  viwid::tool::InitToolLogging(argv[0]);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -9,6 +9,7 @@
 #include "bench_args.h"
 #include "bench_config.h"
 #include "sim_runner.h"
+#include "viwid/tool/logging.h"
 
 namespace {
 
@@ -107,5 +108,6 @@ int Run(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
+  viwid::tool::InitToolLogging(argv[0]);  // Ceres' warnings counted, not interleaved
   return est::bench::RunReportingErrors([&] { return Run(argc, argv); });
 }

@@ -11,6 +11,7 @@
 #include "bench_args.h"
 #include "bench_config.h"
 #include "sim_runner.h"
+#include "viwid/tool/logging.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/smoother.h"
 
@@ -246,5 +247,6 @@ int Run(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
+  viwid::tool::InitToolLogging(argv[0]);  // Ceres' warnings counted, not interleaved
   return est::bench::RunReportingErrors([&] { return Run(argc, argv); });
 }
