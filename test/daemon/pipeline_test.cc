@@ -48,6 +48,28 @@ TEST(Pipeline, OnePosePerOdometryAtOnce) {
   EXPECT_EQ(p->last_sensor_time_ns(), kT0 + 190 * kMs);
 }
 
+// A log that counts from 0: time 0 is a sensor time like any other (the
+// first pose is published at 0, and bearings at 0 are released in order).
+TEST(Pipeline, TimeZeroIsASensorTime) {
+  DaemonCounters c;
+  auto p = MakePipeline(&c);
+  EXPECT_FALSE(p->has_sensor_time());
+  PipelineOutput out;
+  EXPECT_TRUE(io::ValidateEnvelope(OdometryAt(0, 0, 0, 0)).ok());  // the daemon's ingress
+  p->Process(OdometryAt(0, 0, 0, 0), &out);
+  ASSERT_EQ(out.poses.size(), 1u);
+  EXPECT_EQ(out.poses[0].timestamp_ns(), 0);
+  EXPECT_TRUE(p->has_sensor_time());
+  EXPECT_EQ(p->last_sensor_time_ns(), 0);
+  p->Process(BearingAt(0, "ap", 0.5), &out);
+  out.Clear();
+  p->Process(OdometryAt(200 * kMs, 0.1, 0, 0), &out);
+  ASSERT_EQ(out.poses.size(), 1u);
+  EXPECT_EQ(out.poses[0].timestamp_ns(), 200 * kMs);
+  EXPECT_EQ(p->reorder_depth(), 0u);  // the bearing at 0 was released, not held
+  EXPECT_TRUE(c.rejected.Snapshot().empty());
+}
+
 TEST(Pipeline, BearingsWaitUntilOdometryPassesThemByTheLateness) {
   DaemonCounters c;
   auto p = MakePipeline(&c);  // lateness 0.1 s
