@@ -314,23 +314,20 @@ TEST_F(ImportTest, NegativeTimesAreRefusedNamingTheLine) {
   Write("neg.csv", "t,ap_id,bearing_rad,rssi_dbm\n0.05,a,0.5,-48\n-1e-3,a,0.5,-48\n");
   const std::string reason =
       "is negative: sensor times must be >= 0 (shift the log's clock to start at 0 or later)";
-  ImportOptions o;
-  o.output = Path("r.viwidrec");
-  o.odometry_tum = Path("neg.tum");
-  try {
-    Import(o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), Path("neg.tum") + ":1: time '-0.5' " + reason);
-  }
-  o.odometry_tum = Path("o.tum");
-  o.bearings_csv = Path("neg.csv");
-  try {
-    Import(o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), Path("neg.csv") + ":3: time '-1e-3' " + reason);
-  }
+  auto error_of = [&](const std::string& odometry, const std::string& bearings) -> std::string {
+    ImportOptions o;
+    o.output = Path("r.viwidrec");
+    o.odometry_tum = Path(odometry);
+    if (!bearings.empty()) o.bearings_csv = Path(bearings);
+    try {
+      Import(o);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(error_of("neg.tum", ""), Path("neg.tum") + ":1: time '-0.5' " + reason);
+  EXPECT_EQ(error_of("o.tum", "neg.csv"), Path("neg.csv") + ":3: time '-1e-3' " + reason);
   EXPECT_EQ(Viwid({"import", "--odometry", Path("neg.tum"), "--output", Path("r.viwidrec")}), 1);
 }
 
