@@ -11,7 +11,8 @@
 #                                    by the truth (diagnosis of the linear array).
 if(TARGET viwid_est_testkit)
   add_library(viwid_est_bench_config STATIC bench_config.cc)
-  target_link_libraries(viwid_est_bench_config PUBLIC viwid_est_testkit PRIVATE viwid_warnings)
+  target_link_libraries(viwid_est_bench_config PUBLIC viwid_est_testkit viwid_tool_logging
+                        PRIVATE viwid_warnings)
   add_executable(viwid_bench_estimator_accuracy accuracy_bench.cc)
   target_link_libraries(viwid_bench_estimator_accuracy PRIVATE viwid_est_bench_config viwid_warnings)
   add_executable(viwid_bench_estimator_trace trace_bench.cc)
@@ -22,8 +23,8 @@ if(TARGET viwid_est_testkit)
 endif()
 if(TARGET viwid_est_testkit)
   add_executable(viwid_bench_estimator_latency latency_bench.cc)
-  target_link_libraries(viwid_bench_estimator_latency PRIVATE viwid_est_testkit benchmark::benchmark
-                        viwid_warnings)
+  target_link_libraries(viwid_bench_estimator_latency PRIVATE viwid_est_testkit viwid_tool_logging
+                        benchmark::benchmark viwid_warnings)
 endif()
 if(TARGET viwid_tool_core AND TARGET viwid_est_bench_config)
   add_executable(viwid_bench_validation validation_bench.cc validation_runs.cc validation_score.cc)
