@@ -201,6 +201,7 @@ void ToProto(const std::vector<est::ApEstimate>& aps, int64_t timestamp_ns, v1::
     e->set_first_seen_ns(ap.first_seen_ns);
     e->set_last_seen_ns(ap.last_seen_ns);
     e->set_state(ToProto(ap.state));
+    e->set_bearings_gated(ap.bearings_gated);
   }
 }
 

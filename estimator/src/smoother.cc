@@ -267,10 +267,20 @@ InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) 
     const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
     const double range =
         std::max((x - world_T_array.translation()).head<2>().norm(), 0.3);
-    const double sigma_pred = std::min(ap.ray_sigma_m / range, 1.0);
+    // The prediction's σ: the AP's and the pose's (the newest keyframe's
+    // marginal from the last solve) position over the range, and the pose's
+    // heading — so that once the pose is uncertain (a long dead reckoning,
+    // a stretch without APs) the bearings that would correct it are not refused.
+    double pos_var = ap.ray_sigma_m * ap.ray_sigma_m, yaw_sigma = 0.0;
+    if (solved_newest_cov_) {
+      pos_var += (*solved_newest_cov_)(0, 0) + (*solved_newest_cov_)(1, 1);
+      yaw_sigma = 2.0 * std::sqrt(std::max((*solved_newest_cov_)(5, 5), 0.0));  // half-angle tangent
+    }
+    const double sigma_pred = std::min(std::sqrt(pos_var) / range + yaw_sigma, 1.0);
     const double r = BearingResidual(world_T_array, x, rb.azimuth_rad - ap.bias, rb.ambiguous);
     if (std::abs(r) > options_.gate_rad + tuning_.gate_prediction_sigmas * sigma_pred) {
       ++stats_.bearings_gated;
+      ++ap.bearings_gated;
       return InputResult::kRejectedGated;
     }
   }

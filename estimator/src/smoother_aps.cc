@@ -280,6 +280,7 @@ std::vector<ApEstimate> Smoother::ApMap() const {
     e.position = Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]);
     e.covariance = ap.covariance;
     e.observations = ap.observations;
+    e.bearings_gated = ap.bearings_gated;
     e.first_seen_ns = ap.first_seen_ns;
     e.last_seen_ns = ap.last_seen_ns;
     e.state = ap.state;

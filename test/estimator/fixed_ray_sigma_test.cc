@@ -76,6 +76,10 @@ double LargestFixedRaySigma(double odom_sigma_per_m, bool from_marginal) {
   o.window_s = 10.0;
   o.odom_sigma_trans_per_m = odom_sigma_per_m;
   o.odom_sigma_rot_per_m = odom_sigma_per_m;
+  // All six degrees of freedom as loose as the odometry model says: the
+  // vertical model would pin tilt and height, whose part of the pose's
+  // uncertainty this test measures too (the bound below was set without it).
+  o.vertical = VerticalModel::kFree;
   EstimatorTuning tuning;
   tuning.fixed_ray_sigma_from_marginal = from_marginal;
   Smoother sm(o, tuning);

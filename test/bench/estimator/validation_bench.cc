@@ -25,6 +25,7 @@
 #include "validation_score.h"
 #include "viwid/io/config.h"
 #include "viwid/tool/ap_map_io.h"
+#include "viwid/tool/logging.h"
 #include "viwid/tool/offline_run.h"
 
 namespace fs = std::filesystem;
@@ -40,11 +41,12 @@ constexpr const char* kUsage =
     "  viwid_bench_validation [--validation ROOT] [--dir RUN]... [--sim-seeds N]\n"
     "      [--sim-odometry vio|wheel|both] [--sim-duration S] [--ambiguous auto|yes|no]\n"
     "      [--config FILE] [--set TEXT] [--sweep 1] [--inject AP:START_S:LEN_S:OFFSET_DEG]\n"
-    "      [--variant NAME=TEXT]... [--jobs N] [--csv FILE]\n"
+    "      [--variant NAME=TEXT]... [--jobs N] [--csv FILE] [--dump DIR]\n"
     "  --validation ROOT  every subdirectory of ROOT with a groundtruth.tum\n"
     "  --set TEXT         DaemonConfig text merged last, e.g. 'estimator { window_s: 60 }'\n"
     "  --variant N=TEXT   a configuration to compare (DaemonConfig text on top); default:\n"
     "                     one, 'viwid' (the defaults)\n"
+    "  --dump DIR         the online estimate of every run as DIR/<run>_<variant>.tum\n"
     "  --sweep 1          each main knob x0.5, x0.75, x1.25, x1.5 (and the other loss)\n"
     "  --inject ...       the AP's bearings in [START, START+LEN) s offset by OFFSET degrees\n"
     "                     with high RSSI; clean and injected runs compared after the stretch\n";
@@ -80,21 +82,31 @@ struct Result {
   RunScore score;
   MapScore map;
   uint64_t gated = 0;
+  std::string per_ap;  // "id:gated" per AP of the final map
   double wall_s = 0;
 };
 
+std::string g_dump_dir;  // --dump
+
 Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
-              const std::string& scratch) {
+              const std::string& scratch, const std::string& variant) {
   const std::string rec = scratch + "/" + run.name + "_" + std::to_string(::getpid()) + "_" +
                           std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) +
                           ".viwidrec";
   viwid::est::bench::WriteRecording(run, rec);
   const viwid::tool::OfflineRunResult r = viwid::tool::RunOffline(rec, config);
   fs::remove(rec);
+  if (!g_dump_dir.empty()) {
+    viwid::tool::WriteTum(g_dump_dir + "/" + run.name + "_" + variant + ".tum", r.online);
+  }
   Result out;
   out.score = viwid::est::bench::ScoreTrajectory(run.groundtruth, r.online);
   out.map = viwid::est::bench::ScoreMap(run.aps, viwid::tool::ApPositions(r.map));
   out.gated = r.bearings_gated;
+  for (const viwid::v1::ApEstimate& a : r.map.aps()) {
+    out.per_ap += (out.per_ap.empty() ? "" : " ") + a.ap_mac() + ":" +
+                  std::to_string(a.bearings_gated());
+  }
   out.wall_s = r.wall_s;
   return out;
 }
@@ -123,7 +135,7 @@ std::vector<std::vector<Result>> RunAll(const std::vector<BenchRun>& runs,
       try {
         std::vector<std::string> l = layers;
         l.push_back(variants[v].text);
-        results[r][v] = RunOne(runs[r], MakeConfig(runs[r], l), scratch);
+        results[r][v] = RunOne(runs[r], MakeConfig(runs[r], l), scratch, variants[v].name);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);
         first_error = runs[r].name + " / " + variants[v].name + ": " + e.what();
@@ -143,8 +155,9 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant
                     const std::vector<std::vector<Result>>& results, std::FILE* csv) {
   std::printf(
       "\n| run | source | config | XY median / p90 / max m | SE(2) median / p90 m | yaw median ° | "
-      "tilt p90 ° | abs z p90 m | APs found | AP XY median / max m | AP abs z max m | gated |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "tilt p90 ° | abs z p90 m | APs found | AP XY median / max m | AP abs z max m | gated | "
+      "gated per AP |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   if (csv) {
     std::fprintf(csv,
                  "run,source,config,xy_median,xy_p90,xy_max,se2_median,se2_p90,yaw_median_deg,"
@@ -153,18 +166,19 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant
   for (size_t r = 0; r < runs.size(); ++r) {
     const RunScore o = viwid::est::bench::ScoreTrajectory(runs[r].groundtruth, runs[r].odometry);
     std::printf("| %s | %s | odometry | %.2f / %.2f / %.2f | %.2f / %.2f | %.2f | %.2f | %.3f | "
-                "| | | |\n",
+                "| | | | |\n",
                 runs[r].name.c_str(), runs[r].source.c_str(), o.xy_median, o.xy_p90, o.xy_max,
                 o.se2_median, o.se2_p90, o.yaw_median_deg, o.tilt_p90_deg, o.z_p90_m);
     for (size_t v = 0; v < variants.size(); ++v) {
       const Result& x = results[r][v];
       const RunScore& s = x.score;
       std::printf("| %s | %s | %s | %.2f / %.2f / %.2f | %.2f / %.2f | %.2f | %.2f | %.3f | %d/%zu | "
-                  "%.2f / %.2f | %.2f | %llu |\n",
+                  "%.2f / %.2f | %.2f | %llu | %s |\n",
                   runs[r].name.c_str(), runs[r].source.c_str(), variants[v].name.c_str(),
                   s.xy_median, s.xy_p90, s.xy_max, s.se2_median, s.se2_p90, s.yaw_median_deg,
                   s.tilt_p90_deg, s.z_p90_m, x.map.found, runs[r].aps.size(), x.map.xy_median,
-                  x.map.xy_max, x.map.z_max, static_cast<unsigned long long>(x.gated));
+                  x.map.xy_max, x.map.z_max, static_cast<unsigned long long>(x.gated),
+                  x.per_ap.c_str());
       if (csv) {
         std::fprintf(csv, "%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%.4f,%.4f,%llu\n",
                      runs[r].name.c_str(), runs[r].source.c_str(), variants[v].name.c_str(),
@@ -270,6 +284,7 @@ void PrintInjectTable(const std::vector<BenchRun>& runs, const std::vector<Resul
 }  // namespace
 
 int main(int argc, char** argv) {
+  viwid::tool::InitToolLogging(argv[0]);  // Ceres' warnings counted, not interleaved
   std::vector<std::string> dirs, layers;
   std::string ambiguous = "auto", sim_odometry = "vio", csv_path, inject;
   int sim_seeds = 0, jobs = 1;
@@ -311,6 +326,8 @@ int main(int argc, char** argv) {
       variants.push_back({v.substr(0, eq), v.substr(eq + 1)});
     } else if (k == "--jobs") {
       jobs = std::max(1, std::atoi(v.c_str()));
+    } else if (k == "--dump") {
+      g_dump_dir = v;
     } else if (k == "--csv") {
       csv_path = v;
     } else {

@@ -1,6 +1,9 @@
 #include "validation_runs.h"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -8,13 +11,13 @@
 #include "viwid/io/recording.h"
 #include "viwid/sim/scenario.h"
 #include "viwid/tool/ap_map_io.h"
-#include "viwid/tool/bearings_csv.h"
-#include "viwid/tool/convert.h"
 #include "viwid/tool/importer.h"
 #include "viwid/tool/simulate.h"
 
 namespace viwid::est::bench {
 namespace {
+
+namespace fs = std::filesystem;
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -24,39 +27,32 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// The validation sets count time from 0, which today's wire validation
-// refuses (a time of 0 reads as "missing"): the run is moved by this much
-// and every output moved back before scoring. It changes nothing else.
-constexpr int64_t kTimeBaseNs = 1'000'000'000'000LL;  // 1000 s
-
-tool::Trajectory Shifted(tool::Trajectory t, int64_t by) {
-  for (tool::StampedPose& p : t) p.t_ns += by;
-  return t;
-}
-
 }  // namespace
 
 BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous) {
   BenchRun run;
   run.source = "validation";
-  run.name = dir.substr(dir.find_last_of('/', dir.size() - 2) + 1);
-  if (!run.name.empty() && run.name.back() == '/') run.name.pop_back();
-  run.groundtruth = Shifted(tool::ReadTum(dir + "/groundtruth.tum"), kTimeBaseNs);
-  run.odometry = Shifted(tool::ReadTum(dir + "/odometry.tum"), kTimeBaseNs);
-  bool amb = ambiguous == "yes";
-  if (ambiguous == "auto") {
-    amb = ReadText(dir + "/meta.json").find("'type': 'linear'") != std::string::npos;
-  }
-  for (const tool::StampedPose& p : run.odometry) {
-    run.inputs.push_back(tool::OdometryEnvelope(p, v1::ODOMETRY_SOURCE_OTHER));
-  }
-  for (tool::CsvBearing b : tool::ReadBearingsCsv(dir + "/bearings.csv")) {
-    b.t_ns += kTimeBaseNs;
-    v1::Envelope e = tool::BearingEnvelope(b);
-    e.mutable_bearing()->set_front_back_ambiguous(amb);
-    run.inputs.push_back(std::move(e));
-  }
-  run.inputs = tool::MergeByTime(std::move(run.inputs));
+  run.name = fs::path(dir).lexically_normal().filename().string();
+  if (run.name.empty()) run.name = fs::path(dir).lexically_normal().parent_path().filename().string();
+  run.groundtruth = tool::ReadTum(dir + "/groundtruth.tum");
+  run.odometry = tool::ReadTum(dir + "/odometry.tum");
+  // What `viwid import --odometry O --bearings B [--front-back-ambiguous]` writes.
+  tool::ImportOptions opt;
+  opt.odometry_tum = dir + "/odometry.tum";
+  opt.bearings_csv = dir + "/bearings.csv";
+  opt.bearings_front_back_ambiguous =
+      ambiguous == "yes" ||
+      (ambiguous == "auto" &&
+       ReadText(dir + "/meta.json").find("'type': 'linear'") != std::string::npos);
+  opt.output = (fs::temp_directory_path() / ("viwid_bench_import_" + std::to_string(::getpid()) +
+                                            "_" + run.name + ".viwidrec"))
+                  .string();
+  tool::Import(opt);
+  io::RecordingReader reader;
+  if (!reader.Open(opt.output)) throw std::runtime_error(reader.error().message);
+  v1::Envelope e;
+  while (reader.Next(&e)) run.inputs.push_back(e);
+  fs::remove(opt.output);
   run.aps = tool::ReadApCsv(dir + "/aps.csv");
   return run;
 }

@@ -95,6 +95,7 @@ struct ApTrack {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 100.0;
   double ray_sigma_m = 1e3;  // horizontal σ from the ray geometry (maturity)
   uint64_t observations = 0;
+  uint64_t bearings_gated = 0;  // refused by the gate
   int64_t first_seen_ns = 0;
   int64_t last_seen_ns = 0;
   int64_t initialized_ns = 0;

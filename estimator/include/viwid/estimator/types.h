@@ -41,6 +41,8 @@ struct ApEstimate {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();    // map frame, m
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // m^2
   uint64_t observations = 0;
+  // Bearings refused by the gate in this session (not restored from a map file).
+  uint64_t bearings_gated = 0;
   int64_t first_seen_ns = 0;
   int64_t last_seen_ns = 0;
   ApState state = ApState::kBuffering;
