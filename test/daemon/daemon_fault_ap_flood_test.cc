@@ -134,8 +134,13 @@ TEST(DaemonFaultApFlood, AFloodOfApIdentitiesIsEvictedAndChangesNothing) {
   EXPECT_EQ(attacked.status.received().at("bearing"), calm.status.received().at("bearing") +
                                                           static_cast<uint64_t>(kFloodIds));
 
-  int common = 0;
+  int common = 0, placed = 0;
   for (const auto& ap : calm.map.aps()) {
+    // A real AP still buffering when the map is taken may be out of the
+    // table just then: evicted while unheard, back with its next bearing
+    // (above; docs/daemon.md). One with a position is never evicted.
+    if (ap.state() == v1::AP_STATE_BUFFERING) continue;
+    ++placed;
     const v1::ApEstimate* same = nullptr;
     for (const auto& a : attacked.map.aps()) {
       if (a.ap_mac() == ap.ap_mac()) same = &a;
@@ -144,7 +149,8 @@ TEST(DaemonFaultApFlood, AFloodOfApIdentitiesIsEvictedAndChangesNothing) {
     EXPECT_EQ(same->state(), ap.state()) << ap.ap_mac();
   }
   EXPECT_LT(MaxXyDifference(calm.map, attacked.map, &common), 1e-6);
-  EXPECT_EQ(common, static_cast<int>(real_aps.size()));
+  EXPECT_GE(common, placed);
+  EXPECT_LE(common, static_cast<int>(real_aps.size()));
   ASSERT_EQ(attacked.poses.size(), calm.poses.size());
   double worst_m = 0.0;
   for (const auto& [t, pose] : calm.poses) {
