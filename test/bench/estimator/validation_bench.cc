@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -56,14 +55,6 @@ struct Variant {
   std::string text;  // DaemonConfig text merged on top of the base
 };
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // base (the run's own), then the user's layers, then the variant: each a
 // separate text, so a later one overrides an earlier one's field.
 viwid::v1::DaemonConfig MakeConfig(const BenchRun& run, const std::vector<std::string>& layers) {
@@ -82,7 +73,7 @@ struct Result {
   RunScore score;
   MapScore map;
   uint64_t gated = 0;
-  std::string per_ap;  // "id:gated" per AP of the final map
+  std::string per_ap;  // "id=gated" per AP of the final map
   double wall_s = 0;
 };
 
@@ -104,7 +95,7 @@ Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
   out.map = viwid::est::bench::ScoreMap(run.aps, viwid::tool::ApPositions(r.map));
   out.gated = r.bearings_gated;
   for (const viwid::v1::ApEstimate& a : r.map.aps()) {
-    out.per_ap += (out.per_ap.empty() ? "" : " ") + a.ap_mac() + ":" +
+    out.per_ap += (out.per_ap.empty() ? "" : " ") + a.ap_mac() + "=" +
                   std::to_string(a.bearings_gated());
   }
   out.wall_s = r.wall_s;
@@ -310,7 +301,7 @@ int main(int argc, char** argv) {
     } else if (k == "--ambiguous") {
       ambiguous = v;
     } else if (k == "--config") {
-      layers.push_back(ReadFile(v));
+      layers.push_back(viwid::est::bench::ReadText(v));
     } else if (k == "--set") {
       layers.push_back(v);
     } else if (k == "--sweep") {

@@ -15,7 +15,6 @@
 #include "viwid/tool/simulate.h"
 
 namespace viwid::est::bench {
-namespace {
 
 namespace fs = std::filesystem;
 
@@ -26,8 +25,6 @@ std::string ReadText(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
-
-}  // namespace
 
 BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous) {
   BenchRun run;

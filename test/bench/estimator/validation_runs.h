@@ -28,6 +28,9 @@ struct BenchRun {
   v1::DaemonConfig base_config;
 };
 
+// A whole text file (meta.json, a --config file); throws when it cannot be read.
+std::string ReadText(const std::string& path);
+
 // Loads a validation-format directory. `ambiguous`: "auto" (front/back
 // ambiguous when meta.json names a linear array), "yes" or "no".
 BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous);

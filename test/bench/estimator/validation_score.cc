@@ -4,10 +4,10 @@
 #include <cmath>
 #include <map>
 
+#include "viwid/estimator/pose.h"
+
 namespace viwid::est::bench {
 namespace {
-
-double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 double RadToDeg(double a) { return a * 180.0 / M_PI; }
 
@@ -26,7 +26,7 @@ RunScore ScoreTrajectory(const tool::Trajectory& groundtruth, const tool::Trajec
     const Eigen::Vector3d up_e = e.pose.linear().col(2), up_g = gt.linear().col(2);
     tilt.push_back(RadToDeg(std::acos(std::clamp(up_e.dot(up_g), -1.0, 1.0))));
     yaw.push_back(
-        std::abs(RadToDeg(std::remainder(Yaw(e.pose.linear()) - Yaw(gt.linear()), 2.0 * M_PI))));
+        std::abs(RadToDeg(std::remainder(est::Yaw(e.pose.linear()) - est::Yaw(gt.linear()), 2.0 * M_PI))));
   }
   if (s.xy_err.size() < 3) return s;
   const tool::Stats xy = tool::Summarize(s.xy_err);
