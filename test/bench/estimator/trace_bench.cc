@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <stdexcept>
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,7 +12,12 @@
 #include "bench_args.h"
 #include "bench_config.h"
 #include "sim_runner.h"
+#include "validation_runs.h"
+#include "viwid/daemon/pipeline_options.h"
+#include "viwid/tool/ap_map_io.h"
+#include "viwid/tool/bearings_csv.h"
 #include "viwid/tool/logging.h"
+#include "viwid/tool/tum.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/smoother.h"
 
@@ -32,7 +38,12 @@ const char* const kUsage =
     "  viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]\n"
     "      [--seed N] [--duration S] [--config NAME] [--set key=value,...]\n"
     "      [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]\n"
+    "      [--validation DIR]\n"
     "\n"
+    "--validation DIR traces a validation-format directory (groundtruth.tum,\n"
+    "odometry.tum, bearings.csv, aps.csv, meta.json) instead of a simulated run,\n"
+    "with the daemon's default estimator options (front/back ambiguous when\n"
+    "meta.json names a linear array); its bad-stretch share is unknown (0).\n"
     "Also per row: the estimated position (est_x, est_y), the true AP\n"
     "positions, and two diagnostics of the marginalization prior (what\n"
     "test/bench/estimator/trace_frame.py reads): the σ of a global rotation\n"
@@ -109,10 +120,50 @@ GaugeDiagnostics PriorGauge(const est::Smoother& s) {
   }
   return out;
 }
+// A validation-format directory as a SimulatedRun (truth, odometry, bearings,
+// APs; no simulator diagnostics), so the trace below runs unchanged.
+sim::SimulatedRun LoadValidationRun(const std::string& dir) {
+  namespace tool = viwid::tool;
+  sim::SimulatedRun run;
+  const tool::Trajectory truth = tool::ReadTum(dir + "/groundtruth.tum");
+  const tool::Trajectory odo = tool::ReadTum(dir + "/odometry.tum");
+  if (truth.size() != odo.size()) throw std::runtime_error(dir + ": truth and odometry differ");
+  for (size_t k = 0; k < odo.size(); ++k) {
+    if (truth[k].t_ns != odo[k].t_ns) throw std::runtime_error(dir + ": times differ");
+    run.truth.push_back({odo[k].t_ns, truth[k].pose});
+    sim::OdometrySample o;
+    o.t_ns = odo[k].t_ns;
+    o.odom_T_body = odo[k].pose;
+    run.odometry.push_back(o);
+  }
+  for (const tool::ApPosition& a : tool::ReadApCsv(dir + "/aps.csv")) {
+    sim::SimulatedAp ap;
+    ap.id = a.id;
+    ap.position = a.position;
+    run.aps.push_back(ap);
+  }
+  const bool ambiguous = est::bench::MetaNamesLinearArray(est::bench::ReadText(dir + "/meta.json"));
+  for (const tool::CsvBearing& c : tool::ReadBearingsCsv(dir + "/bearings.csv")) {
+    sim::SimulatedBearing b;
+    b.t_ns = c.t_ns;
+    b.ap_id = c.ap_id;
+    b.azimuth_rad = c.azimuth_rad;
+    b.rssi_dbm = c.rssi_dbm;
+    b.front_back_ambiguous = ambiguous || c.front_back_ambiguous;
+    b.ap_index = -1;
+    for (size_t i = 0; i < run.aps.size(); ++i)
+      if (run.aps[i].id == c.ap_id) b.ap_index = static_cast<int>(i);
+    if (b.ap_index < 0) continue;  // not in aps.csv: cannot be scored
+    run.bearings.push_back(b);
+  }
+  return run;
+}
+
 }  // namespace
 
 int Run(int argc, char** argv) {
-  std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv";
+  std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv",
+              validation;
   double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0;
   uint64_t seed = 1;
   for (const auto& [k, v] : est::bench::ParseArgPairs(argc, argv, kUsage)) {
@@ -134,6 +185,8 @@ int Run(int argc, char** argv) {
       out = v;
     else if (k == "--yaw_rate_bias")
       yaw_rate_bias = std::atof(v.c_str());
+    else if (k == "--validation")
+      validation = v;
     else
       return est::bench::UnknownOption(k);
   }
@@ -144,8 +197,16 @@ int Run(int argc, char** argv) {
       seed);
   if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
   if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
-  const sim::SimulatedRun run = sim::Simulate(sc);
+  const sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
   est::bench::Config c = est::bench::MakeConfig(config, run);
+  if (!validation.empty()) {
+    // The daemon's defaults (what viwid run uses), not the bench's own.
+    viwid::daemon::PipelineOptions po;
+    std::string error;
+    if (!viwid::daemon::MakePipelineOptions(viwid::v1::DaemonConfig(), &po, &error))
+      throw std::runtime_error(error);
+    c.options = po.estimator;
+  }
   est::bench::ApplyOverrides(overrides, &c);
   est::Estimator e(c.options, c.tuning);
 
@@ -238,9 +299,11 @@ int Run(int argc, char** argv) {
   });
   const est::EstimatorStats st = e.Stats();
   std::printf(
-      "online median %.3f p90 %.3f | odometry median %.3f p90 %.3f | gated %llu solves %llu\n",
+      "online median %.3f p90 %.3f max %.3f | odometry median %.3f p90 %.3f max %.3f | gated %llu "
+      "solves %llu\n",
       est::testing::Percentile(err, 0.5), est::testing::Percentile(err, 0.9),
-      est::testing::Percentile(odo, 0.5), est::testing::Percentile(odo, 0.9),
+      est::testing::Percentile(err, 1.0), est::testing::Percentile(odo, 0.5),
+      est::testing::Percentile(odo, 0.9), est::testing::Percentile(odo, 1.0),
       static_cast<unsigned long long>(st.bearings_gated),
       static_cast<unsigned long long>(st.solves));
   return 0;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -26,6 +27,11 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
+bool MetaNamesLinearArray(const std::string& meta_json) {
+  static const std::regex kLinear(R"re(["']type["']\s*:\s*["']linear["'])re");
+  return std::regex_search(meta_json, kLinear);
+}
+
 BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous) {
   BenchRun run;
   run.source = "validation";
@@ -40,7 +46,7 @@ BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous)
   opt.bearings_front_back_ambiguous =
       ambiguous == "yes" ||
       (ambiguous == "auto" &&
-       ReadText(dir + "/meta.json").find("'type': 'linear'") != std::string::npos);
+       MetaNamesLinearArray(ReadText(dir + "/meta.json")));
   opt.output = (fs::temp_directory_path() / ("viwid_bench_import_" + std::to_string(::getpid()) +
                                             "_" + run.name + ".viwidrec"))
                   .string();

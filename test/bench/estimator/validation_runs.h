@@ -31,6 +31,10 @@ struct BenchRun {
 // A whole text file (meta.json, a --config file); throws when it cannot be read.
 std::string ReadText(const std::string& path);
 
+// Whether a validation run's meta.json text names a linear array (its
+// "array" object's "type": "linear"; either quote style).
+bool MetaNamesLinearArray(const std::string& meta_json);
+
 // Loads a validation-format directory. `ambiguous`: "auto" (front/back
 // ambiguous when meta.json names a linear array), "yes" or "no".
 BenchRun LoadValidationDir(const std::string& dir, const std::string& ambiguous);
