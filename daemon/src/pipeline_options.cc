@@ -40,6 +40,7 @@ est::EstimatorOptions ToEstimatorOptions(const v1::EstimatorConfig& c) {
   o.ap_height_sigma_m = c.ap_height_sigma_m();
   o.ap_dormant_after_s = c.ap_dormant_after_s();
   o.max_aps = c.max_aps();
+  o.ap_bias_sigma_rad = c.ap_bias_sigma_rad();
   o.max_iterations = c.max_iterations();
   o.max_solve_time_s = c.max_solve_time_s();
   o.num_threads = std::max<uint32_t>(1, c.num_threads());

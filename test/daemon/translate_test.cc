@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/io/config.h"
@@ -130,6 +133,71 @@ TEST(PipelineOptions, DefaultsCopyEveryCoreField) {
   PipelineOptions defaults;
   ASSERT_TRUE(MakePipelineOptions(io::DefaultDaemonConfig(), &defaults, &error)) << error;
   EXPECT_TRUE(defaults.estimator.pose_covariance);  // on unless configured off
+}
+
+// The estimator options as numbers, to compare two translations.
+std::vector<double> EstimatorOptionValues(const est::EstimatorOptions& o) {
+  return {o.window_s, static_cast<double>(o.max_keyframes), o.keyframe_interval_s,
+          o.keyframe_translation_m, o.keyframe_rotation_rad, o.odom_sigma_trans_per_m,
+          o.odom_sigma_rot_per_rad, o.odom_sigma_rot_per_m, o.odom_sigma_trans_floor_m,
+          o.odom_sigma_rot_floor_rad, o.bearing_sigma_rad, o.min_rssi_dbm,
+          static_cast<double>(o.loss), o.loss_scale, o.gate_rad,
+          static_cast<double>(o.thin_bearings_per_keyframe), static_cast<double>(o.ap_init),
+          o.ap_height_m, o.ap_height_sigma_m, o.ap_dormant_after_s,
+          static_cast<double>(o.max_aps), o.ap_bias_sigma_rad,
+          static_cast<double>(o.max_iterations), o.max_solve_time_s,
+          static_cast<double>(o.num_threads), static_cast<double>(o.pose_covariance),
+          static_cast<double>(o.vertical)};
+}
+
+// Every EstimatorConfig field reaches the estimator: changing any one of
+// them (found by reflection, so a field added later is covered) changes the
+// translated options. A field the daemon forgot to copy (ap_bias_sigma_rad
+// was) would be accepted and silently ignored.
+TEST(PipelineOptions, EveryEstimatorFieldIsTranslated) {
+  const v1::DaemonConfig defaults = io::DefaultDaemonConfig();
+  PipelineOptions base;
+  std::string error;
+  ASSERT_TRUE(MakePipelineOptions(defaults, &base, &error)) << error;
+  const std::vector<double> base_values = EstimatorOptionValues(base.estimator);
+  const google::protobuf::Descriptor* d = v1::EstimatorConfig::descriptor();
+  ASSERT_GT(d->field_count(), 20);
+  for (int i = 0; i < d->field_count(); ++i) {
+    const google::protobuf::FieldDescriptor* f = d->field(i);
+    // The other values of the field to try (any one must change the options).
+    std::vector<v1::DaemonConfig> tries;
+    auto with = [&](const std::function<void(v1::EstimatorConfig*,
+                                             const google::protobuf::Reflection*)>& set) {
+      v1::DaemonConfig c = defaults;
+      set(c.mutable_estimator(), c.estimator().GetReflection());
+      tries.push_back(c);
+    };
+    switch (f->cpp_type()) {
+      case google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE:
+        with([&](auto* m, auto* r) { r->SetDouble(m, f, r->GetDouble(*m, f) * 1.5 + 0.25); });
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_UINT32:
+        with([&](auto* m, auto* r) { r->SetUInt32(m, f, r->GetUInt32(*m, f) + 2); });
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_BOOL:
+        with([&](auto* m, auto* r) { r->SetBool(m, f, !r->GetBool(*m, f)); });
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_ENUM:
+        for (int v = 0; v < f->enum_type()->value_count(); ++v) {
+          with([&](auto* m, auto* r) { r->SetEnum(m, f, f->enum_type()->value(v)); });
+        }
+        break;
+      default:
+        ADD_FAILURE() << f->name() << ": a field type this test does not know";
+    }
+    bool changed = false;
+    for (const v1::DaemonConfig& c : tries) {
+      PipelineOptions o;
+      ASSERT_TRUE(MakePipelineOptions(c, &o, &error)) << f->name() << ": " << error;
+      changed = changed || EstimatorOptionValues(o.estimator) != base_values;
+    }
+    EXPECT_TRUE(changed) << "estimator." << f->name() << " does not reach EstimatorOptions";
+  }
 }
 
 TEST(PipelineOptions, ArrayLayouts) {
