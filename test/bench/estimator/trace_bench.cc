@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <memory>
 #include <string>
@@ -14,6 +15,7 @@
 #include "sim_runner.h"
 #include "validation_runs.h"
 #include "viwid/daemon/pipeline_options.h"
+#include "viwid/io/config.h"
 #include "viwid/tool/ap_map_io.h"
 #include "viwid/tool/bearings_csv.h"
 #include "viwid/tool/logging.h"
@@ -159,6 +161,25 @@ sim::SimulatedRun LoadValidationRun(const std::string& dir) {
   return run;
 }
 
+// Feeds the run in the daemon's order (daemon/src/pipeline.cc): the pose of
+// an odometry sample is published before the sample goes in (before its
+// solve), and a bearing goes in once odometry is `lateness_ns` past it.
+// The trace of a validation run then shows what viwid_bench_validation and
+// `viwid run` score.
+void FeedLikeDaemon(const sim::SimulatedRun& run, est::Estimator* e, int64_t lateness_ns,
+                    const std::function<void(size_t, const est::PoseOutput&, double)>& on_sample) {
+  size_t bi = 0;
+  for (size_t k = 0; k < run.odometry.size(); ++k) {
+    const est::OdometrySample o = est::testing::ToOdometry(run.odometry[k]);
+    const est::PoseOutput published = e->CorrectedPose(o);
+    e->AddOdometry(o);
+    for (; bi < run.bearings.size() && run.bearings[bi].t_ns <= o.t_ns - lateness_ns; ++bi) {
+      e->AddBearing(est::testing::ToBearing(run.bearings[bi]));
+    }
+    on_sample(k, published, 0.0);
+  }
+}
+
 }  // namespace
 
 int Run(int argc, char** argv) {
@@ -203,7 +224,7 @@ int Run(int argc, char** argv) {
     // The daemon's defaults (what viwid run uses), not the bench's own.
     viwid::daemon::PipelineOptions po;
     std::string error;
-    if (!viwid::daemon::MakePipelineOptions(viwid::v1::DaemonConfig(), &po, &error))
+    if (!viwid::daemon::MakePipelineOptions(viwid::io::DefaultDaemonConfig(), &po, &error))
       throw std::runtime_error(error);
     c.options = po.estimator;
   }
@@ -232,7 +253,7 @@ int Run(int argc, char** argv) {
   std::vector<int> bad(run.aps.size(), 0), total(run.aps.size(), 0);
   size_t scanned = 0;
   std::vector<double> err, odo;
-  est::testing::Feed(run, &e, [&](size_t k, const est::PoseOutput& p, double) {
+  const auto on_sample = [&](size_t k, const est::PoseOutput& p, double) {
     const Eigen::Isometry3d& truth = run.truth[k].world_T_body;
     err.push_back((p.map_T_body.translation() - truth.translation()).head<2>().norm());
     odo.push_back(
@@ -296,7 +317,13 @@ int Run(int argc, char** argv) {
     const GaugeDiagnostics g = PriorGauge(s);
     f << "," << g.rotation_sigma_deg << "," << g.pull_deg;
     f << "\n";
-  });
+  };
+  if (validation.empty()) {
+    est::testing::Feed(run, &e, on_sample);
+  } else {
+    const double lateness_s = viwid::io::DefaultDaemonConfig().limits().reorder_lateness_s();
+    FeedLikeDaemon(run, &e, static_cast<int64_t>(lateness_s * 1e9), on_sample);
+  }
   const est::EstimatorStats st = e.Stats();
   std::printf(
       "online median %.3f p90 %.3f max %.3f | odometry median %.3f p90 %.3f max %.3f | gated %llu "
