@@ -23,6 +23,7 @@
 #include "validation_runs.h"
 #include "validation_score.h"
 #include "viwid/io/config.h"
+#include "viwid/io/map_file.h"
 #include "viwid/tool/ap_map_io.h"
 #include "viwid/tool/logging.h"
 #include "viwid/tool/offline_run.h"
@@ -41,6 +42,7 @@ constexpr const char* kUsage =
     "      [--sim-odometry vio|wheel|both] [--sim-duration S] [--ambiguous auto|yes|no]\n"
     "      [--config FILE] [--set TEXT] [--sweep 1] [--inject AP:START_S:LEN_S:OFFSET_DEG]\n"
     "      [--variant NAME=TEXT]... [--jobs N] [--csv FILE] [--dump DIR]\n"
+    "      [--surveyed-map SIGMA_M]\n"
     "  --validation ROOT  every subdirectory of ROOT with a groundtruth.tum\n"
     "  --set TEXT         DaemonConfig text merged last, e.g. 'estimator { window_s: 60 }'\n"
     "  --variant N=TEXT   a configuration to compare (DaemonConfig text on top); default:\n"
@@ -48,7 +50,9 @@ constexpr const char* kUsage =
     "  --dump DIR         the online estimate of every run as DIR/<run>_<variant>.tum\n"
     "  --sweep 1          each main knob x0.5, x0.75, x1.25, x1.5 (and the other loss)\n"
     "  --inject ...       the AP's bearings in [START, START+LEN) s offset by OFFSET degrees\n"
-    "                     with high RSSI; clean and injected runs compared after the stretch\n";
+    "                     with high RSSI; clean and injected runs compared after the stretch\n"
+    "  --surveyed-map S   every run starts from its true AP map (a surveyed map, sigma S m\n"
+    "                     per axis) loaded as `viwid run --map-input` loads a map file\n";
 
 struct Variant {
   std::string name;
@@ -78,6 +82,27 @@ struct Result {
 };
 
 std::string g_dump_dir;  // --dump
+double g_surveyed_sigma_m = 0.0;  // --surveyed-map (0: none)
+
+// The run's true APs as a map file (what `viwid map save` writes), each with
+// an isotropic σ: a surveyed map for `viwid run --map-input`.
+void WriteSurveyedMap(const BenchRun& run, double sigma_m, const std::string& path) {
+  viwid::v1::MapFile file;
+  file.set_format_version(1);
+  file.mutable_map()->set_frame_id("map");
+  for (const viwid::tool::ApPosition& a : run.aps) {
+    viwid::v1::ApEstimate* e = file.mutable_map()->add_aps();
+    e->set_ap_mac(a.id);
+    e->mutable_position()->set_x(a.position.x());
+    e->mutable_position()->set_y(a.position.y());
+    e->mutable_position()->set_z(a.position.z());
+    for (int i = 0; i < 9; ++i) e->add_covariance(i % 4 == 0 ? sigma_m * sigma_m : 0.0);
+    e->set_observation_count(1000);
+    e->set_state(viwid::v1::AP_STATE_DORMANT);
+  }
+  std::string error;
+  if (!viwid::io::WriteMapFile(path, file, &error)) throw std::runtime_error(error);
+}
 
 Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
               const std::string& scratch, const std::string& variant) {
@@ -85,8 +110,14 @@ Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
                           std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())) +
                           ".viwidrec";
   viwid::est::bench::WriteRecording(run, rec);
-  const viwid::tool::OfflineRunResult r = viwid::tool::RunOffline(rec, config);
+  std::string map_file;
+  if (g_surveyed_sigma_m > 0.0) {
+    map_file = rec + ".map";
+    WriteSurveyedMap(run, g_surveyed_sigma_m, map_file);
+  }
+  const viwid::tool::OfflineRunResult r = viwid::tool::RunOffline(rec, config, map_file);
   fs::remove(rec);
+  if (!map_file.empty()) fs::remove(map_file);
   if (!g_dump_dir.empty()) {
     viwid::tool::WriteTum(g_dump_dir + "/" + run.name + "_" + variant + ".tum", r.online);
   }
@@ -321,6 +352,12 @@ int main(int argc, char** argv) {
       g_dump_dir = v;
     } else if (k == "--csv") {
       csv_path = v;
+    } else if (k == "--surveyed-map") {
+      g_surveyed_sigma_m = std::atof(v.c_str());
+      if (!(g_surveyed_sigma_m > 0.0)) {
+        std::fprintf(stderr, "--surveyed-map: a sigma in metres > 0\n");
+        return 2;
+      }
     } else {
       return viwid::est::bench::UnknownOption(k);
     }
