@@ -30,6 +30,9 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # clients/python and the plots of the evaluation tools.
   python3 python3-zmq python3-protobuf python3-numpy python3-matplotlib
+  # test/clients/view_browser_test: a real browser (headless) loads
+  # `viwid view`'s page.
+  chromium
   # test/deploy/: systemd-analyze (verify, security), strace (the sandbox
   # check); cpack -G DEB: dpkg-dev (dpkg-shlibdeps) and file (finds the ELF
   # files); the package's postinst: adduser.

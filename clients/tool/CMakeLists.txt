@@ -47,6 +47,7 @@ add_library(viwid_tool_core STATIC
   src/cmd_run.cc
   src/cmd_simulate.cc
   src/cmd_status.cc
+  src/cmd_view.cc
   src/commands.cc
   src/convert.cc
   src/daemon_options.cc
@@ -58,11 +59,22 @@ add_library(viwid_tool_core STATIC
   src/plots.cc
   src/progress.cc
   src/simulate.cc
+  src/view_http.cc
+  src/view_page.cc
+  src/view_state.cc
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
   PUBLIC viwid_tool_formats viwid_tool_logging viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen
   PRIVATE PkgConfig::LIBZIP viwid_warnings)
+
+# `viwid view`'s page: plain files, installed beside the binary's data
+# (<prefix>/share/viwid/view), found there at run time, or in this source tree
+# for a binary run from the build tree (view_page.cc).
+target_compile_definitions(viwid_tool_core PRIVATE
+  VIWID_VIEW_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/view")
+install(FILES view/index.html view/view.js view/view.css
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/viwid/view COMPONENT runtime)
 
 add_executable(viwid src/main.cc)
 target_link_libraries(viwid PRIVATE viwid_tool_core viwid_warnings)

@@ -11,7 +11,8 @@ set(VIWID_CLIENT_TESTS
   logging_test.cc
   npy_test.cc
   simulate_test.cc
-  tum_test.cc)
+  tum_test.cc
+  view_state_test.cc)
 add_executable(viwid_clients_test ${VIWID_CLIENT_TESTS})
 target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP
   GTest::gtest_main viwid_warnings)
@@ -25,6 +26,20 @@ target_link_libraries(viwid_clients_daemon_test PRIVATE viwid_tool_core viwid_cl
 target_include_directories(viwid_clients_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/test/daemon)
 gtest_discover_tests(viwid_clients_daemon_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120)
+
+# `viwid view` in a real browser (Debian's chromium, headless, over the
+# DevTools protocol on a pipe) against the real viwid binary and viwidd.
+# Screenshots: <build>/test-output/view/*.png (the CI artifact).
+add_executable(viwid_view_browser_test view_browser_test.cc headless_browser.cc)
+target_link_libraries(viwid_view_browser_test PRIVATE viwid_tool_core viwid_client
+  viwid_daemon_test_harness GTest::gtest_main viwid_warnings)
+target_include_directories(viwid_view_browser_test PRIVATE ${PROJECT_SOURCE_DIR}/test/daemon)
+target_compile_definitions(viwid_view_browser_test PRIVATE
+  VIWID_TOOL_PATH="$<TARGET_FILE:viwid>"
+  VIWID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
+add_dependencies(viwid_view_browser_test viwid)
+gtest_discover_tests(viwid_view_browser_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 120 LABELS browser)
 
 # The Python client against a real viwidd (Debian's /usr/bin/python3: the
 # python3 on PATH may lack python3-zmq and python3-protobuf).

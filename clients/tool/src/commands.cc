@@ -18,6 +18,7 @@ const std::vector<CommandInfo>& Commands() {
       {"eval", "compare an estimated trajectory (and APs) with ground truth", CmdEval},
       {"calibrate", "estimate the array's phase calibration from known bearings", CmdCalibrate},
       {"status", "print a daemon's status", CmdStatus},
+      {"view", "a live view in the browser of a daemon or a recording", CmdView},
       {"map", "print, save or load a daemon's AP map", CmdMap},
       {"keygen", "write a CurveZMQ key pair (for remote access to a daemon)", CmdKeygen},
   };

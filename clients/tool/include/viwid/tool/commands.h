@@ -20,6 +20,7 @@ int CmdCalibrate(int argc, char** argv);
 int CmdStatus(int argc, char** argv);
 int CmdMap(int argc, char** argv);
 int CmdKeygen(int argc, char** argv);
+int CmdView(int argc, char** argv);
 
 struct CommandInfo {
   const char* name;
