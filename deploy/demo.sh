@@ -8,7 +8,13 @@
 # prints the accuracy of viwid beside the odometry alone, the daemon's CPU
 # time and peak memory, and where the plots are.
 #
+#   ./deploy/demo.sh          the demo
+#   ./deploy/demo.sh --view   also `viwid view` in the browser: the run unfolds live
+#                             at the printed URL, and the view stays up after the
+#                             demo (with the run's final state) until Ctrl-C
+#
 #   VIWID_DEMO_DIR   output directory (default: demo-output in the repository)
+#   VIWID_VIEW_LISTEN  where --view serves the page (default: 127.0.0.1:8080)
 #   BUILD_DIR        build directory (default: build-demo)
 #   VIWID_DEMO_SEED  simulation seed (default: 1)
 #
@@ -21,6 +27,16 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 ROOT=$PWD
+
+VIEW=0
+for arg in "$@"; do
+  case "$arg" in
+    --view) VIEW=1 ;;
+    -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    *) echo "demo.sh: unknown option $arg (see --help)" >&2; exit 2 ;;
+  esac
+done
+VIEW_LISTEN=${VIWID_VIEW_LISTEN:-127.0.0.1:8080}
 
 OUT=${VIWID_DEMO_DIR:-$ROOT/demo-output}
 BUILD_DIR=${BUILD_DIR:-$ROOT/build-demo}
@@ -48,7 +64,9 @@ RUN=(--runtime-dir "$OUT/run")
 
 DAEMON_PID=
 RECORD_PID=
+VIEW_PID=
 cleanup() {
+  [[ -n "$VIEW_PID" ]] && kill "$VIEW_PID" 2>/dev/null || true
   [[ -n "$RECORD_PID" ]] && kill "$RECORD_PID" 2>/dev/null || true
   [[ -n "$DAEMON_PID" ]] && kill "$DAEMON_PID" 2>/dev/null || true
 }
@@ -70,8 +88,19 @@ for _ in $(seq 100); do
 done
 echo "viwidd running (pid $DAEMON_PID), sockets in $OUT/run, log $OUT/viwidd.log"
 
+if ((VIEW)); then
+  step "viwid view: the browser view of the daemon"
+  "$VIWID" view "${RUN[@]}" --listen "$VIEW_LISTEN" --url-file "$OUT/view.url" \
+    >"$OUT/view.log" 2>&1 &
+  VIEW_PID=$!
+  for _ in $(seq 100); do [[ -f "$OUT/view.url" ]] && break; sleep 0.1; done
+  [[ -f "$OUT/view.url" ]] || { cat "$OUT/view.log"; exit 1; }
+  echo "open $(cat "$OUT/view.url") in a browser (the run unfolds there)"
+  sleep 3  # time to open it before the replay starts
+fi
+
 step "record what viwidd publishes, replay the recording as fast as it takes it"
-"$VIWID" record "${RUN[@]}" --output "$OUT/viwid.viwidrec" --tum "$OUT/viwid.tum" \
+"$VIWID" record "${RUN[@]}" --bearings --output "$OUT/viwid.viwidrec" --tum "$OUT/viwid.tum" \
   --ready-file "$OUT/record.ready" >"$OUT/record.log" 2>&1 &
 RECORD_PID=$!
 for _ in $(seq 100); do [[ -f "$OUT/record.ready" ]] && break; sleep 0.1; done
@@ -114,3 +143,12 @@ printf 'viwidd CPU time: %s s (%s%% of one core, had the data come in real time)
 printf 'plots: %s/plots/{trajectory,error_over_time,error_cdf}.png\n' "$OUT"
 printf 'files: %s (recording, ground truth, poses viwid.tum, AP map, eval.json)\n' "$OUT"
 printf 'demo time after the build: %s s\n' "$(since "$t_built")"
+printf 'the run in the browser, with ground truth and a time slider:\n  %s view %s --groundtruth %s\n' \
+  "$VIWID" "$OUT/viwid.viwidrec" "$OUT/office.groundtruth.tum"
+
+if ((VIEW)); then
+  step "viwid view stays up with the run's final state: $(cat "$OUT/view.url") (Ctrl-C to end)"
+  trap - EXIT
+  wait "$VIEW_PID" || true
+  cat "$OUT/view.log"
+fi

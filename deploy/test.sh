@@ -26,4 +26,8 @@ cmake --build "$BUILD_DIR" -j"$(nproc)"
 
 status=0
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 600 || status=$?
+# The browser test's screenshots of `viwid view` (the CI artifact).
+if compgen -G "$BUILD_DIR/test-output/view/*.png" >/dev/null; then
+  echo "screenshots of viwid view: $BUILD_DIR/test-output/view/"
+fi
 exit "$status"

@@ -41,6 +41,7 @@ TEST(Install, UnitAndConfigurationFollowThePrefix) {
     EXPECT_TRUE(Exists(root + c.prefix + "/bin/viwidd"));
     EXPECT_TRUE(Exists(root + c.prefix + "/share/viwid/viwidd.textproto"));
     EXPECT_TRUE(Exists(root + c.prefix + "/share/doc/viwid/deployment.md"));
+    EXPECT_TRUE(Exists(root + c.prefix + "/share/viwid/view/index.html"));
     bool exec_start = false;
     for (const auto& [key, value] : UnitSettings(unit)) {
       if (key != "ExecStart") continue;

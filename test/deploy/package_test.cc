@@ -60,6 +60,9 @@ const char* const kRequiredFiles[] = {
     "/usr/lib/python3/dist-packages/viwid/__init__.py",
     "/usr/lib/python3/dist-packages/viwid/v1/envelope_pb2.py",
     "/usr/share/doc/viwid/deployment.md",
+    "/usr/share/viwid/view/index.html",
+    "/usr/share/viwid/view/view.js",
+    "/usr/share/viwid/view/view.css",
 };
 
 class Package : public ::testing::Test {
@@ -139,6 +142,14 @@ TEST_F(Package, ExtractedProgramsRunFromTheInstalledPaths) {
   const CommandResult config = RunCommand(
       {r + "/usr/bin/viwidd", "--config", r + "/etc/viwid/viwidd.textproto", "--print_config"});
   EXPECT_EQ(config.exit_status, 0) << config.output;
+
+  // `viwid view` serves the packaged page (found beside the binary), not the source tree's.
+  const CommandResult view =
+      RunCommand({r + "/usr/bin/viwid", "view", "--duration", "0.2", "--listen", "127.0.0.1:0",
+                  "--runtime-dir", r + "/run"});
+  EXPECT_EQ(view.exit_status, 0) << view.output;
+  EXPECT_NE(view.output.find("(page: " + r + "/usr/bin/../share/viwid/view)"), std::string::npos)
+      << view.output;
 
   // For the /usr prefix the install-time rewrite leaves the unit as written.
   EXPECT_EQ(ReadFile(r + "/usr/lib/systemd/system/viwidd.service"), SourceUnit());

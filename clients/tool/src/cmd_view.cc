@@ -129,7 +129,8 @@ int CmdView(int argc, char** argv) {
   HttpLimits limits;
   limits.max_streams = p.GetInt("max-streams", 1, 64);
   HttpServer server(limits);
-  for (ViewPageFile& f : LoadViewPage(p.Has("page-dir") ? p.Get("page-dir") : "")) {
+  const std::string page_dir = FindViewPageDir(p.Has("page-dir") ? p.Get("page-dir") : "");
+  for (ViewPageFile& f : LoadViewPage(page_dir)) {
     server.AddFile(f.path, f.content_type, std::move(f.body));
   }
   server.SetStream("/events", [&] {
@@ -158,7 +159,7 @@ int CmdView(int argc, char** argv) {
   std::string host = p.Get("listen").substr(0, p.Get("listen").rfind(':'));
   if (host.empty() || host == "0.0.0.0" || host == "[::]") host = "127.0.0.1";
   const std::string url = "http://" + host + ":" + std::to_string(server.port()) + "/";
-  std::printf("viwid view: open %s\n", url.c_str());
+  std::printf("viwid view: open %s (page: %s)\n", url.c_str(), page_dir.c_str());
   std::fflush(stdout);
   if (p.Has("url-file")) WriteFileText(p.Get("url-file"), url + "\n");
 

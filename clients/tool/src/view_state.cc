@@ -2,6 +2,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -178,8 +179,12 @@ struct ViewJson {
     out += key;
     out += "\":[";
     bool first = true;
-    for (const ViewPoint& p : pts) {
-      if (p.seq <= after_seq) continue;
+    // Sequence numbers increase along the track: skip the sent part at once.
+    const auto from = std::partition_point(pts.begin(), pts.end(), [after_seq](const ViewPoint& p) {
+      return p.seq <= after_seq;
+    });
+    for (auto it = from; it != pts.end(); ++it) {
+      const ViewPoint& p = *it;
       if (!first) out += ',';
       first = false;
       out += '[';
