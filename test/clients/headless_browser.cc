@@ -130,8 +130,13 @@ bool HeadlessBrowser::Start(int width, int height, std::string* error) {
   }
   if (pid_ == 0) {
     ::setpgid(0, 0);
-    ::dup2(in[0], 3);  // dup2 clears close-on-exec on the copies
-    ::dup2(out[1], 4);
+    // Move both ends above 4 first: a pipe end that already is fd 3 or 4
+    // would be overwritten by the other dup2, or keep its close-on-exec
+    // (dup2 onto itself clears nothing).
+    const int r = ::fcntl(in[0], F_DUPFD, 10);
+    const int w = ::fcntl(out[1], F_DUPFD, 10);
+    ::dup2(r, 3);  // dup2 clears close-on-exec on the copies
+    ::dup2(w, 4);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     if (fd >= 0) {
       ::dup2(fd, 1);

@@ -298,17 +298,33 @@ function draw() {
   fillPanels(s);
 }
 
+// The median error of e[0..k], remembered: sorting on every frame would cost
+// more than drawing the map.
+let medianMemo = {key: '', value: 0};
+function medianUpTo(e, k) {
+  const key = `${k}:${e.length}:${e.length ? e[0][0] : 0}`;
+  if (medianMemo.key !== key) {
+    const sorted = e.slice(0, k + 1).map((p) => p[2]).sort((a, b) => a - b);
+    medianMemo = {key, value: sorted[sorted.length >> 1]};
+  }
+  return medianMemo.value;
+}
+
 function drawErrorPlot(T) {
   const dpr = window.devicePixelRatio || 1;
   const w = errCanvas.clientWidth || 360, h = errCanvas.clientHeight || 120;
-  errCanvas.width = Math.round(w * dpr); errCanvas.height = Math.round(h * dpr);
+  if (errCanvas.width !== Math.round(w * dpr) || errCanvas.height !== Math.round(h * dpr)) {
+    errCanvas.width = Math.round(w * dpr); errCanvas.height = Math.round(h * dpr);
+  }
   const ctx = errCanvas.getContext('2d');
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   ctx.clearRect(0, 0, w, h);
   const e = model.error;
+  errCanvas.style.display = model.groundtruth.length ? '' : 'none';
   if (e.length < 2) {
-    $('error-summary').textContent = model.groundtruth.length ? 'no matched poses yet'
-                                                              : 'no ground truth';
+    $('error-summary').textContent =
+        model.groundtruth.length ? 'no matched poses yet'
+                                 : 'no ground truth (viwid view R --groundtruth GT.tum)';
     return;
   }
   const t0 = e[0][1], t1 = e[e.length - 1][1];
@@ -335,8 +351,7 @@ function drawErrorPlot(T) {
   if (k >= 0) {
     ctx.strokeStyle = '#c62828'; ctx.beginPath(); ctx.moveTo(X(e[k][1]), 6);
     ctx.lineTo(X(e[k][1]), h - 14); ctx.stroke();
-    const sorted = e.slice(0, k + 1).map((p) => p[2]).sort((a, b) => a - b);
-    const med = sorted[sorted.length >> 1];
+    const med = medianUpTo(e, k);
     $('error-summary').textContent =
         `at ${e[k][1].toFixed(1)} s: ${e[k][2].toFixed(2)} m; median so far ${med.toFixed(2)} m`;
   }
