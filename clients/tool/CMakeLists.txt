@@ -59,6 +59,7 @@ add_library(viwid_tool_core STATIC
   src/plots.cc
   src/progress.cc
   src/simulate.cc
+  src/stop_signal.cc
   src/view_http.cc
   src/view_page.cc
   src/view_state.cc

@@ -123,6 +123,11 @@ bool HeadlessBrowser::Start(int width, int height, std::string* error) {
       "--hide-scrollbars", "--mute-audio",
       "--window-size=" + std::to_string(width) + "," + std::to_string(height), "about:blank"};
   const std::string log = profile_dir_ + "/browser.log";
+  // Everything allocated before fork: the child of a threaded process may
+  // only make async-signal-safe calls until exec.
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
   pid_ = ::fork();
   if (pid_ < 0) {
     *error = "fork failed";
@@ -142,10 +147,7 @@ bool HeadlessBrowser::Start(int width, int height, std::string* error) {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
     }
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
+    ::execv(argv[0], argv.data());
     ::_exit(127);
   }
   ::close(in[0]);

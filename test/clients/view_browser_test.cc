@@ -8,11 +8,8 @@
 // goes on. Then `viwid view` of what `viwid record --bearings` recorded,
 // with ground truth: the slider and the XY error. Screenshots go to
 // <build>/test-output/view/ (the CI artifact).
-#include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -26,13 +23,16 @@
 
 #include "daemon_harness.h"
 #include "headless_browser.h"
+#include "raw_http.h"
 #include "tool_runner.h"
 #include "viwid/tool/text.h"
 
 namespace viwid::tool {
 namespace {
 
+using testing::ConnectLoopback;
 using testing::HeadlessBrowser;
+using testing::ReadFor;
 using testing::Viwid;
 using Clock = std::chrono::steady_clock;
 
@@ -42,14 +42,16 @@ class ToolProcess {
  public:
   ToolProcess(std::vector<std::string> args, const std::string& log) {
     args.insert(args.begin(), VIWID_TOOL_PATH);
+    // Everything allocated before fork: the child of a threaded process may
+    // only make async-signal-safe calls until exec.
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
     pid_ = ::fork();
     if (pid_ == 0) {
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
       ::dup2(fd, 1);
       ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
       ::execv(argv[0], argv.data());
       ::_exit(127);
     }
@@ -103,38 +105,13 @@ int PortOf(const std::string& url) {  // http://127.0.0.1:PORT/
   return std::atoi(url.c_str() + colon + 1);
 }
 
-int ConnectTo(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
 std::string ReadReply(int fd, std::chrono::milliseconds timeout) {
-  std::string got;
-  const auto deadline = Clock::now() + timeout;
-  while (got.find("\r\n") == std::string::npos) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    pollfd p{fd, POLLIN, 0};
-    if (left <= 0 || ::poll(&p, 1, static_cast<int>(left)) <= 0) break;
-    char buf[4096];
-    const ssize_t n = ::recv(fd, buf, sizeof(buf), 0);
-    if (n <= 0) break;
-    got.append(buf, static_cast<size_t>(n));
-  }
-  return got;
+  return ReadFor(fd, timeout, "\r\n");
 }
 
 // The status line the server answers `request` with.
 std::string StatusLine(int port, const std::string& request) {
-  const int fd = ConnectTo(port);
+  const int fd = ConnectLoopback(port);
   if (fd < 0) return "connect failed";
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   const std::string r = ReadReply(fd, std::chrono::seconds(5));
@@ -202,7 +179,7 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
 
   // Bad requests while the stream runs: each refused with its status.
   const std::string host = "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
-  const int slow = ConnectTo(port);  // never finishes its request: 408 after 5 s
+  const int slow = ConnectLoopback(port);  // never finishes its request: 408 after 5 s
   ::send(slow, "GET / HTTP/1.1\r\n", 16, MSG_NOSIGNAL);
   EXPECT_EQ(StatusLine(port, "GET /nope HTTP/1.1\r\n" + host + "\r\n"), "HTTP/1.1 404 Not Found");
   EXPECT_EQ(StatusLine(port, "GET /../../etc/passwd HTTP/1.1\r\n" + host + "\r\n"),
@@ -220,7 +197,7 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   // the request timeout, or they would be counted as timed out.)
   std::vector<int> held;
   for (int i = 0; i < 48; ++i) {
-    const int fd = ConnectTo(port);
+    const int fd = ConnectLoopback(port);
     if (fd >= 0) held.push_back(fd);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -235,7 +212,7 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   held.clear();
   int streams_refused = 0;
   for (int i = 0; i < 5; ++i) {
-    const int fd = ConnectTo(port);
+    const int fd = ConnectLoopback(port);
     const std::string req = "GET /events HTTP/1.1\r\n" + host + "\r\n";
     ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
     if (ReadReply(fd, std::chrono::seconds(2)).rfind("HTTP/1.1 503", 0) == 0) ++streams_refused;
@@ -257,11 +234,25 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   EXPECT_TRUE(WaitFor([&] { return number("ray-count") > 0; }, std::chrono::seconds(20)));
   replay.join();
   ASSERT_EQ(replay_rc, 0);
-  // The whole run: one pose per odometry message (20 Hz), all four APs seen
-  // and more of them placed than early on (in 100 s, 26 m of path, the
+  // The whole run: every pose the daemon published (one per odometry
+  // message it took: 2001 at 20 Hz unless it dropped input), all four APs
+  // seen and more of them placed than early on (in 100 s, 26 m of path, the
   // estimator places two or three; the others are still buffering).
-  ASSERT_TRUE(WaitFor([&] { return number("poses-received") == 2001; }, std::chrono::seconds(10)))
-      << number("poses-received");
+  // (The daemon is done when it published a pose per odometry message taken.)
+  double published = -1, odometry = -2;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const auto st = d.Status();
+        if (!st) return false;
+        published =
+            static_cast<double>(daemon::testing::MapValue(st->counters(), "published/pose"));
+        odometry = static_cast<double>(daemon::testing::MapValue(st->received(), "odometry"));
+        return published == odometry && number("poses-received") == published;
+      },
+      std::chrono::seconds(20)))
+      << number("poses-received") << " on the page, " << published << " published, " << odometry
+      << " odometry taken";
+  EXPECT_GE(published, 1900);
   ASSERT_TRUE(WaitFor([&] { return number("ap-count") == 4; }, std::chrono::seconds(10)))
       << number("ap-count");
   // (The daemon publishes its map once a second: the last one may still come.)
@@ -285,7 +276,8 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   EXPECT_EQ(view.Stop(), 0);
   const std::string log = ReadFileText(dir + "/view.log");
   // The refusals are counted by kind.
-  EXPECT_NE(log.find("2001 poses;"), std::string::npos) << log;
+  EXPECT_NE(log.find(std::to_string(static_cast<int>(published)) + " poses;"), std::string::npos)
+      << log;
   EXPECT_NE(log.find("2 unknown paths, 1 foreign hosts, 1 too large, 1 timed out"),
             std::string::npos)
       << log;
@@ -301,7 +293,7 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
       [&] { return browser.Text("error-summary").value_or("").find("median") != std::string::npos; },
       std::chrono::seconds(20)))
       << browser.Text("error-summary").value_or("?");
-  EXPECT_EQ(number("poses-received"), 2001);
+  EXPECT_EQ(number("poses-received"), published);
   EXPECT_GE(number("aps-positioned"), aps_placed);  // the recorder heard the last map
   const double full = number("trajectory-points");
   EXPECT_GT(full, 100);

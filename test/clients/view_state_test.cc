@@ -1,11 +1,7 @@
 // `viwid view`'s store (bounded, decimated, JSON the page can parse) and its
 // HTTP server (limits, refusals) in process, over real TCP on loopback.
-#include <arpa/inet.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,11 +9,15 @@
 #include <gtest/gtest.h>
 #include <thread>
 
+#include "raw_http.h"
 #include "viwid/tool/view_http.h"
 #include "viwid/tool/view_state.h"
 
 namespace viwid::tool {
 namespace {
+
+using testing::ConnectLoopback;
+using testing::ReadFor;
 
 v1::PoseEstimate PoseAt(int64_t t_ns, double x, double y) {
   v1::PoseEstimate p;
@@ -123,41 +123,8 @@ TEST(ViewState, GroundTruthGivesTheXyErrorOfKeptPoses) {
 
 // ---- the server -------------------------------------------------------------
 
-int Connect(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-// Reads until the peer closes, `until` appears, or the timeout passes.
-std::string ReadFor(int fd, std::chrono::milliseconds timeout, const std::string& until = "") {
-  std::string got;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                          deadline - std::chrono::steady_clock::now())
-                          .count();
-    if (left <= 0) break;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, static_cast<int>(left)) <= 0) break;
-    char buf[65536];
-    const ssize_t n = ::recv(fd, buf, sizeof(buf), 0);
-    if (n <= 0) break;
-    got.append(buf, static_cast<size_t>(n));
-    if (!until.empty() && got.find(until) != std::string::npos) break;
-  }
-  return got;
-}
-
 std::string Exchange(int port, const std::string& request) {
-  const int fd = Connect(port);
+  const int fd = ConnectLoopback(port);
   if (fd < 0) return "";
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   std::string r = ReadFor(fd, std::chrono::seconds(5));
@@ -212,7 +179,7 @@ TEST_F(ViewServer, AnIncompleteRequestTimesOut) {
   HttpLimits limits;
   limits.request_timeout_ms = 300;
   StartServer(limits);
-  const int fd = Connect(port_);
+  const int fd = ConnectLoopback(port_);
   ::send(fd, "GET / HT", 8, MSG_NOSIGNAL);
   EXPECT_EQ(ReadFor(fd, std::chrono::seconds(5)).rfind("HTTP/1.1 408", 0), 0u);
   ::close(fd);
@@ -225,11 +192,11 @@ TEST_F(ViewServer, ConnectionsAndStreamsBeyondTheCapAreRefusedWhileStreamsGoOn) 
   StartServer(limits);
   const std::string req =
       "GET /events HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port_) + "\r\n\r\n";
-  const int s1 = Connect(port_);
+  const int s1 = ConnectLoopback(port_);
   ::send(s1, req.data(), req.size(), MSG_NOSIGNAL);
   EXPECT_NE(ReadFor(s1, std::chrono::seconds(5), "data: {}\n\n").find("event: snapshot"),
             std::string::npos);
-  const int s2 = Connect(port_);
+  const int s2 = ConnectLoopback(port_);
   ::send(s2, req.data(), req.size(), MSG_NOSIGNAL);
   ReadFor(s2, std::chrono::seconds(5), "data: {}\n\n");
   EXPECT_EQ(Exchange(port_, req).rfind("HTTP/1.1 503", 0), 0u);  // a third stream
@@ -237,7 +204,7 @@ TEST_F(ViewServer, ConnectionsAndStreamsBeyondTheCapAreRefusedWhileStreamsGoOn) 
   std::vector<int> idle;
   int refused = 0;
   for (int i = 0; i < 10; ++i) {
-    const int fd = Connect(port_);
+    const int fd = ConnectLoopback(port_);
     idle.push_back(fd);
     if (ReadFor(fd, std::chrono::milliseconds(200)).rfind("HTTP/1.1 503", 0) == 0) ++refused;
   }
@@ -254,7 +221,7 @@ TEST_F(ViewServer, AStreamThatStopsReadingIsDroppedNotBuffered) {
   HttpLimits limits;
   limits.max_stream_backlog_bytes = 1 << 20;
   StartServer(limits);
-  const int fd = Connect(port_);
+  const int fd = ConnectLoopback(port_);
   const int small = 4096;
   ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
   const std::string req =

@@ -1,8 +1,5 @@
 // viwid record --output R [--tum EST.tum] [--map-output APS.csv] [--endpoint URL | --config FILE]
-#include <signal.h>
-
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -15,25 +12,11 @@
 #include "viwid/tool/commands.h"
 #include "viwid/tool/convert.h"
 #include "viwid/tool/daemon_options.h"
+#include "viwid/tool/stop_signal.h"
 #include "viwid/tool/text.h"
 #include "viwid/tool/tum.h"
 
 namespace viwid::tool {
-namespace {
-
-// Set by SIGINT/SIGTERM: stop, close the files properly.
-volatile std::sig_atomic_t g_stop = 0;
-void OnSignal(int) { g_stop = 1; }
-
-void InstallHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-}  // namespace
 
 int CmdRecord(int argc, char** argv) {
   ArgParser p("record", "--output R [--tum EST.tum] [--map-output APS.csv] [--endpoint URL]",
@@ -74,7 +57,7 @@ int CmdRecord(int argc, char** argv) {
   io::RecordingWriter writer;
   std::string error;
   if (!writer.Open(p.Get("output"), header, &error)) throw std::runtime_error(error);
-  InstallHandlers();
+  InstallStopSignals();
 
   Trajectory poses;
   std::optional<v1::ApMap> last_map;
@@ -82,7 +65,7 @@ int CmdRecord(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   auto last_pose = start;
   uint64_t n_pose = 0, n_other = 0;
-  while (!g_stop) {
+  while (!StopRequested()) {
     const auto now = std::chrono::steady_clock::now();
     if (duration > 0 && std::chrono::duration<double>(now - start).count() >= duration) break;
     if (idle > 0 && n_pose > 0 && std::chrono::duration<double>(now - last_pose).count() >= idle) {

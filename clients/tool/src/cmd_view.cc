@@ -2,11 +2,7 @@
 //
 // Glue: a daemon's publish socket (or a recording) -> ViewState -> the HTTP
 // server's event stream. The page (clients/tool/view/) draws it.
-#include <signal.h>
-#include <unistd.h>
-
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <algorithm>
@@ -19,6 +15,7 @@
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/daemon_options.h"
+#include "viwid/tool/stop_signal.h"
 #include "viwid/tool/text.h"
 #include "viwid/tool/tum.h"
 #include "viwid/tool/view_http.h"
@@ -27,17 +24,6 @@
 
 namespace viwid::tool {
 namespace {
-
-volatile std::sig_atomic_t g_view_stop = 0;
-void OnViewSignal(int) { g_view_stop = 1; }
-
-void InstallViewHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnViewSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 std::string Event(const char* name, const std::string& json) {
   return std::string("event: ") + name + "\ndata: " + json + "\n\n";
@@ -154,7 +140,7 @@ int CmdView(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(mutex);
     state.SetSource(endpoint);
   }
-  InstallViewHandlers();
+  InstallStopSignals();
   server.Start();
   std::string host = p.Get("listen").substr(0, p.Get("listen").rfind(':'));
   if (host.empty() || host == "0.0.0.0" || host == "[::]") host = "127.0.0.1";
@@ -166,7 +152,7 @@ int CmdView(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const auto period = std::chrono::milliseconds(1000 / update_hz);
   auto next_update = start + period;
-  while (!g_view_stop) {
+  while (!StopRequested()) {
     const auto now = std::chrono::steady_clock::now();
     if (duration > 0 && std::chrono::duration<double>(now - start).count() >= duration) break;
     if (sub) {

@@ -174,32 +174,37 @@ struct ViewJson {
 
   void T(int64_t t_ns) { AppendNum(&out, static_cast<double>(t_ns - t0_ns) * 1e-9); }
 
-  void Points(const char* key, const std::deque<ViewPoint>& pts, uint64_t after_seq) {
+  // "key":[item,...], of the items after `after_seq`. Every stored sequence
+  // is in increasing seq order (thinning keeps the order), so the sent part
+  // is skipped by bisection, not scanned.
+  template <typename Item, typename WriteItem>
+  void Sequence(const char* key, const std::deque<Item>& items, uint64_t after_seq,
+                WriteItem write_item) {
     out += '"';
     out += key;
     out += "\":[";
-    bool first = true;
-    // Sequence numbers increase along the track: skip the sent part at once.
-    const auto from = std::partition_point(pts.begin(), pts.end(), [after_seq](const ViewPoint& p) {
-      return p.seq <= after_seq;
-    });
-    for (auto it = from; it != pts.end(); ++it) {
-      const ViewPoint& p = *it;
-      if (!first) out += ',';
-      first = false;
+    const auto from = std::partition_point(
+        items.begin(), items.end(), [after_seq](const Item& i) { return i.seq <= after_seq; });
+    for (auto it = from; it != items.end(); ++it) {
+      if (it != from) out += ',';
+      write_item(*it);
+    }
+    out += "],";
+  }
+
+  // [seq, t, x, y, yaw]
+  void Points(const char* key, const std::deque<ViewPoint>& pts, uint64_t after_seq) {
+    Sequence(key, pts, after_seq, [this](const ViewPoint& p) {
       out += '[';
       AppendInt(&out, p.seq);
       out += ',';
       T(p.t_ns);
-      out += ',';
-      AppendNum(&out, p.x);
-      out += ',';
-      AppendNum(&out, p.y);
-      out += ',';
-      AppendNum(&out, p.yaw);
+      for (const double v : {p.x, p.y, p.yaw}) {
+        out += ',';
+        AppendNum(&out, v);
+      }
       out += ']';
-    }
-    out += "],";
+    });
   }
 
   void Map(const ViewMap& m) {
@@ -248,49 +253,30 @@ struct ViewJson {
   }
 
   void Maps(const std::deque<ViewMap>& maps, uint64_t after_seq) {
-    out += "\"maps\":[";
-    bool first = true;
-    for (const ViewMap& m : maps) {
-      if (m.seq <= after_seq) continue;
-      if (!first) out += ',';
-      first = false;
-      Map(m);
-    }
-    out += "],";
+    Sequence("maps", maps, after_seq, [this](const ViewMap& m) { Map(m); });
   }
 
+  // [seq, t, ap, x, y, angle, ambiguous]
   void Rays(const std::deque<ViewRay>& rays, uint64_t after_seq) {
-    out += "\"rays\":[";
-    bool first = true;
-    for (const ViewRay& r : rays) {
-      if (r.seq <= after_seq) continue;
-      if (!first) out += ',';
-      first = false;
+    Sequence("rays", rays, after_seq, [this](const ViewRay& r) {
       out += '[';
       AppendInt(&out, r.seq);
       out += ',';
       T(r.t_ns);
       out += ',';
       AppendStr(&out, r.ap);
-      out += ',';
-      AppendNum(&out, r.x);
-      out += ',';
-      AppendNum(&out, r.y);
-      out += ',';
-      AppendNum(&out, r.angle);
+      for (const double v : {r.x, r.y, r.angle}) {
+        out += ',';
+        AppendNum(&out, v);
+      }
       out += r.ambiguous ? ",1]" : ",0]";
-    }
-    out += "],";
+    });
   }
 
+  // [seq, t, error]
   template <typename E>
   void Errors(const std::deque<E>& errors, uint64_t after_seq) {
-    out += "\"error\":[";
-    bool first = true;
-    for (const E& e : errors) {
-      if (e.seq <= after_seq) continue;
-      if (!first) out += ',';
-      first = false;
+    Sequence("error", errors, after_seq, [this](const E& e) {
       out += '[';
       AppendInt(&out, e.seq);
       out += ',';
@@ -298,8 +284,7 @@ struct ViewJson {
       out += ',';
       AppendNum(&out, e.error_m);
       out += ']';
-    }
-    out += "],";
+    });
   }
 
   void Pose(const std::optional<v1::PoseEstimate>& pose) {
@@ -308,15 +293,10 @@ struct ViewJson {
       out += "null,";
       return;
     }
-    const v1::Pose& p = pose->pose();
     out += "{\"t\":";
     T(pose->timestamp_ns());
-    out += ",\"x\":";
-    AppendNum(&out, p.position().x());
-    out += ",\"y\":";
-    AppendNum(&out, p.position().y());
-    out += ",\"yaw\":";
-    AppendNum(&out, YawOfQuaternion(p.orientation()));
+    out += ',';
+    XyYaw(pose->pose());
     out += ",\"flags\":";
     AppendInt(&out, pose->flags());
     out += ",\"num_aps\":";
@@ -333,13 +313,30 @@ struct ViewJson {
       out += "null,";
       return;
     }
-    out += "{\"x\":";
-    AppendNum(&out, m->position().x());
-    out += ",\"y\":";
-    AppendNum(&out, m->position().y());
-    out += ",\"yaw\":";
-    AppendNum(&out, YawOfQuaternion(m->orientation()));
+    out += '{';
+    XyYaw(*m);
     out += "},";
+  }
+
+  // "x":…,"y":…,"yaw":… of a pose: what the page draws of it.
+  void XyYaw(const v1::Pose& p) {
+    out += "\"x\":";
+    AppendNum(&out, p.position().x());
+    out += ",\"y\":";
+    AppendNum(&out, p.position().y());
+    out += ",\"yaw\":";
+    AppendNum(&out, YawOfQuaternion(p.orientation()));
+  }
+
+  // The closing counters of every event (the page shows them as they are).
+  void Counts(uint64_t poses, uint64_t bearings, uint64_t maps) {
+    out += "\"poses_received\":";
+    AppendInt(&out, poses);
+    out += ",\"bearings_received\":";
+    AppendInt(&out, bearings);
+    out += ",\"maps_received\":";
+    AppendInt(&out, maps);
+    out += '}';
   }
 
   void Status(const std::optional<v1::Status>& status) {
@@ -375,13 +372,7 @@ std::string ViewState::SnapshotJson() const {
   j.Pose(pose_);
   j.Correction(map_to_odom_);
   j.Status(status_);
-  j.out += "\"poses_received\":";
-  AppendInt(&j.out, poses_received_);
-  j.out += ",\"bearings_received\":";
-  AppendInt(&j.out, bearings_received_);
-  j.out += ",\"maps_received\":";
-  AppendInt(&j.out, maps_received_);
-  j.out += '}';
+  j.Counts(poses_received_, bearings_received_, maps_received_);
   return j.out;
 }
 
@@ -401,13 +392,7 @@ std::string ViewState::UpdateJson() {
   j.Pose(pose_);
   j.Correction(map_to_odom_);
   if (status_changed_) j.Status(status_);
-  j.out += "\"poses_received\":";
-  AppendInt(&j.out, poses_received_);
-  j.out += ",\"bearings_received\":";
-  AppendInt(&j.out, bearings_received_);
-  j.out += ",\"maps_received\":";
-  AppendInt(&j.out, maps_received_);
-  j.out += '}';
+  j.Counts(poses_received_, bearings_received_, maps_received_);
   sent_corrected_ = corrected_.last_seq();
   sent_odometry_ = odometry_.last_seq();
   sent_error_ = error_seq;
