@@ -217,6 +217,31 @@ TEST_F(ViewServer, ConnectionsAndStreamsBeyondTheCapAreRefusedWhileStreamsGoOn) 
   EXPECT_GE(server_->stats().refused_busy, 7u);
 }
 
+TEST_F(ViewServer, ASnapshotLargerThanTheBacklogLimitStillOpensTheStream) {
+  HttpLimits limits;
+  limits.max_stream_backlog_bytes = 64 * 1024;
+  server_ = std::make_unique<HttpServer>(limits);
+  // More than the kernel buffers hold for a reader with a small window.
+  const std::string big = "event: snapshot\ndata: " + std::string(16 << 20, 's') + "\n\n";
+  server_->SetStream("/events", [&] { return big; });
+  std::string error;
+  ASSERT_TRUE(server_->Listen("127.0.0.1:0", &error)) << error;
+  server_->Start();
+  const int port = server_->port();
+  const int fd = ConnectLoopback(port);
+  const std::string req =
+      "GET /events HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n\r\n";
+  ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
+  // Not reading for a while: the loop checks the backlog meanwhile.
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  server_->Broadcast("event: update\ndata: {}\n\n");
+  const std::string got = ReadFor(fd, std::chrono::seconds(10), "event: update");
+  EXPECT_NE(got.find("event: update"), std::string::npos);
+  EXPECT_GT(got.size(), big.size());
+  EXPECT_EQ(server_->stats().streams_dropped, 0u);
+  ::close(fd);
+}
+
 TEST_F(ViewServer, AStreamThatStopsReadingIsDroppedNotBuffered) {
   HttpLimits limits;
   limits.max_stream_backlog_bytes = 1 << 20;

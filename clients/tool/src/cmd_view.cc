@@ -2,10 +2,10 @@
 //
 // Glue: a daemon's publish socket (or a recording) -> ViewState -> the HTTP
 // server's event stream. The page (clients/tool/view/) draws it.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <algorithm>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -30,8 +30,8 @@ std::string Event(const char* name, const std::string& json) {
 }
 
 // Reads a recording of what a daemon published (viwid record [--bearings]).
-// Returns the number of poses.
-uint64_t LoadRecording(const std::string& path, ViewState* state) {
+// Throws when it holds no poses.
+void LoadRecording(const std::string& path, ViewState* state) {
   io::RecordingReader reader;
   if (!reader.Open(path)) throw std::runtime_error(reader.error().message);
   v1::Envelope e;
@@ -60,7 +60,6 @@ uint64_t LoadRecording(const std::string& path, ViewState* state) {
                          "the output with `viwid record --bearings --output R`, then view R)"
                        : ""));
   }
-  return state->poses_received();
 }
 
 }  // namespace

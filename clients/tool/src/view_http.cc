@@ -43,6 +43,10 @@ struct HttpServer::Connection {
   std::string out;
   size_t out_sent = 0;
   bool stream = false;
+  // A stream's first bytes (the opener's snapshot) may exceed the backlog
+  // limit by their own size until they are sent: a large snapshot must not
+  // close the stream it opens.
+  size_t backlog_allowance = 0;
   bool close_after_write = false;
   bool draining = false;  // answered and shut down for writing: reading until the peer closes
   bool dead = false;
@@ -196,7 +200,8 @@ void HttpServer::Loop() {
         if (pending.empty() && now - c->last_write > std::chrono::milliseconds(limits_.heartbeat_ms)) {
           c->out += ": ping\n\n";
         }
-        if (c->out.size() - c->out_sent > limits_.max_stream_backlog_bytes) {
+        if (c->out.size() - c->out_sent >
+            limits_.max_stream_backlog_bytes + c->backlog_allowance) {
           c->dead = true;
           std::lock_guard<std::mutex> lock(mutex_);
           ++stats_.streams_dropped;
@@ -367,6 +372,7 @@ void HttpServer::HandleRequest(Connection* c, size_t head_end) {
     // The browser retries a lost stream after 1 s.
     c->out += "retry: 1000\n\n";
     c->out += stream_opener_();
+    c->backlog_allowance = c->out.size();
     Flush(c);
     return;
   }
@@ -398,6 +404,7 @@ void HttpServer::Flush(Connection* c) {
   if (c->out_sent == c->out.size()) {
     c->out.clear();
     c->out_sent = 0;
+    c->backlog_allowance = 0;
     if (c->close_after_write && !c->draining) {
       // Closing with unread input would reset the connection and could
       // destroy the answer in flight; half-close and read on for a moment.
