@@ -40,6 +40,9 @@ target_compile_definitions(viwid_view_browser_test PRIVATE
 add_dependencies(viwid_view_browser_test viwid)
 gtest_discover_tests(viwid_view_browser_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120 LABELS browser)
+# Not a test (not registered): a screenshot of a running view, for the docs.
+add_executable(viwid_view_screenshot view_screenshot.cc headless_browser.cc)
+target_link_libraries(viwid_view_screenshot PRIVATE viwid_proto viwid_warnings)
 
 # The Python client against a real viwidd (Debian's /usr/bin/python3: the
 # python3 on PATH may lack python3-zmq and python3-protobuf).

@@ -313,22 +313,5 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   EXPECT_EQ(d.Terminate(std::chrono::seconds(5)), 0);
 }
 
-// Not a check: a screenshot of any running view, for the docs (docs/tools.md,
-// "viwid view"): VIWID_SCREENSHOT_URL=http://127.0.0.1:8080/
-// VIWID_SCREENSHOT_PATH=docs/view.png.
-TEST(ViewInBrowser, ScreenshotOfAGivenUrl) {
-  const char* url = std::getenv("VIWID_SCREENSHOT_URL");
-  const char* path = std::getenv("VIWID_SCREENSHOT_PATH");
-  if (!url || !path) GTEST_SKIP() << "VIWID_SCREENSHOT_URL and VIWID_SCREENSHOT_PATH not set";
-  HeadlessBrowser browser;
-  std::string error;
-  ASSERT_TRUE(browser.Start(1400, 900, &error)) << error;
-  ASSERT_TRUE(browser.Navigate(url, &error)) << error;
-  ASSERT_TRUE(WaitFor([&] { return browser.Number("poses-received").value_or(0) > 0; },
-                      std::chrono::seconds(30)));
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  ASSERT_TRUE(browser.Screenshot(path, &error)) << error;
-}
-
 }  // namespace
 }  // namespace viwid::tool
