@@ -56,13 +56,20 @@ std::optional<std::string> DecodeBase64(const std::string& text) {
   uint32_t acc = 0;
   for (const char c : text) {
     int v;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-    else if (c >= '0' && c <= '9') v = c - '0' + 52;
-    else if (c == '+') v = 62;
-    else if (c == '/') v = 63;
-    else if (c == '=') break;
-    else return std::nullopt;
+    if (c >= 'A' && c <= 'Z')
+      v = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      v = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      v = c - '0' + 52;
+    else if (c == '+')
+      v = 62;
+    else if (c == '/')
+      v = 63;
+    else if (c == '=')
+      break;
+    else
+      return std::nullopt;
     acc = (acc << 6) | static_cast<uint32_t>(v);
     bits += 6;
     if (bits >= 8) {
@@ -116,12 +123,23 @@ bool HeadlessBrowser::Start(int width, int height, std::string* error) {
     return false;
   }
   const std::vector<std::string> args = {
-      exe, "--headless", "--no-sandbox", "--disable-gpu", "--remote-debugging-pipe",
-      "--user-data-dir=" + profile_dir_, "--no-first-run", "--no-default-browser-check",
-      "--disable-extensions", "--disable-background-networking", "--disable-dev-shm-usage",
-      "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
-      "--hide-scrollbars", "--mute-audio",
-      "--window-size=" + std::to_string(width) + "," + std::to_string(height), "about:blank"};
+      exe,
+      "--headless",
+      "--no-sandbox",
+      "--disable-gpu",
+      "--remote-debugging-pipe",
+      "--user-data-dir=" + profile_dir_,
+      "--no-first-run",
+      "--no-default-browser-check",
+      "--disable-extensions",
+      "--disable-background-networking",
+      "--disable-dev-shm-usage",
+      "--disable-background-timer-throttling",
+      "--disable-renderer-backgrounding",
+      "--hide-scrollbars",
+      "--mute-audio",
+      "--window-size=" + std::to_string(width) + "," + std::to_string(height),
+      "about:blank"};
   const std::string log = profile_dir_ + "/browser.log";
   // Everything allocated before fork: the child of a threaded process may
   // only make async-signal-safe calls until exec.
@@ -174,9 +192,9 @@ bool HeadlessBrowser::Start(int width, int height, std::string* error) {
     *error = "the browser has no page: " + *targets;
     return false;
   }
-  const auto attached = Call("Target.attachToTarget",
-                             "{\"targetId\":" + JsonQuote(target_id) + ",\"flatten\":true}", true,
-                             error);
+  const auto attached =
+      Call("Target.attachToTarget", "{\"targetId\":" + JsonQuote(target_id) + ",\"flatten\":true}",
+           true, error);
   if (!attached || !ParseJson(*attached, &v)) return false;
   const auto* result = Field(v, "result");
   const auto* session = result ? Field(*result, "sessionId") : nullptr;
@@ -216,9 +234,9 @@ std::optional<std::string> HeadlessBrowser::Evaluate(const std::string& expressi
 
 std::optional<std::string> HeadlessBrowser::Text(const std::string& id) {
   std::string error;
-  const auto json = Evaluate("(document.getElementById(" + JsonQuote(id) +
-                                 ") || {textContent: null}).textContent",
-                             &error);
+  const auto json = Evaluate(
+      "(document.getElementById(" + JsonQuote(id) + ") || {textContent: null}).textContent",
+      &error);
   google::protobuf::Value v;
   if (!json || !ParseJson(*json, &v) || !v.has_string_value()) return std::nullopt;
   return v.string_value();
@@ -251,8 +269,8 @@ bool HeadlessBrowser::Screenshot(const std::string& path, std::string* error) {
 }
 
 std::optional<std::string> HeadlessBrowser::Call(const std::string& method,
-                                                 const std::string& params_json,
-                                                 bool browser_level, std::string* error,
+                                                 const std::string& params_json, bool browser_level,
+                                                 std::string* error,
                                                  std::chrono::milliseconds timeout) {
   const int id = next_id_++;
   std::string msg = "{\"id\":" + std::to_string(id) + ",\"method\":" + JsonQuote(method) +

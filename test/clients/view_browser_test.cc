@@ -151,8 +151,8 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   const int port = PortOf(url);
   // And the daemon's output recorded, for the second part.
   const std::string out_rec = dir + "/out.viwidrec";
-  ToolProcess record({"record", "--runtime-dir", d.runtime_dir(), "--bearings", "--output",
-                      out_rec, "--ready-file", dir + "/record.ready"},
+  ToolProcess record({"record", "--runtime-dir", d.runtime_dir(), "--bearings", "--output", out_rec,
+                      "--ready-file", dir + "/record.ready"},
                      dir + "/record.log");
   ASSERT_TRUE(WaitForFile(dir + "/record.ready", std::chrono::seconds(20)));
 
@@ -189,8 +189,8 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   EXPECT_EQ(StatusLine(port, "\x16\x03\x01 not http\r\n\r\n"), "HTTP/1.1 400 Bad Request");
   EXPECT_EQ(StatusLine(port, "GET / HTTP/1.1\r\nHost: attacker.example:80\r\n\r\n"),
             "HTTP/1.1 403 Forbidden");
-  EXPECT_EQ(StatusLine(port, "GET / HTTP/1.1\r\n" + host + "Cookie: " +
-                                 std::string(1 << 20, 'c') + "\r\n\r\n"),
+  EXPECT_EQ(StatusLine(port, "GET / HTTP/1.1\r\n" + host + "Cookie: " + std::string(1 << 20, 'c') +
+                                 "\r\n\r\n"),
             "HTTP/1.1 431 Request Header Fields Too Large");
   // Many connections: beyond the cap (32) each is answered 503 and closed.
   // (All connected first, then read: the held ones must close well before
@@ -224,12 +224,12 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   ::close(slow);
   // The good page is still served, and the browser's stream went on.
   EXPECT_EQ(StatusLine(port, "GET / HTTP/1.1\r\n" + host + "\r\n"), "HTTP/1.1 200 OK");
-  ASSERT_TRUE(WaitFor([&] { return number("updates-received") > updates1 + 5; },
-                      std::chrono::seconds(10)));
+  ASSERT_TRUE(
+      WaitFor([&] { return number("updates-received") > updates1 + 5; }, std::chrono::seconds(10)));
 
   // Poses, trajectory and APs grow; rays appear while bearings arrive.
-  ASSERT_TRUE(WaitFor([&] { return number("poses-received") > poses1 + 200; },
-                      std::chrono::seconds(20)));
+  ASSERT_TRUE(
+      WaitFor([&] { return number("poses-received") > poses1 + 200; }, std::chrono::seconds(20)));
   EXPECT_GT(number("trajectory-points"), points1);
   EXPECT_TRUE(WaitFor([&] { return number("ray-count") > 0; }, std::chrono::seconds(20)));
   replay.join();
@@ -290,7 +290,9 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
       << ReadFileText(dir + "/view2.log");
   ASSERT_TRUE(browser.Navigate(Trim(ReadFileText(dir + "/url2.txt")), &error)) << error;
   ASSERT_TRUE(WaitFor(
-      [&] { return browser.Text("error-summary").value_or("").find("median") != std::string::npos; },
+      [&] {
+        return browser.Text("error-summary").value_or("").find("median") != std::string::npos;
+      },
       std::chrono::seconds(20)))
       << browser.Text("error-summary").value_or("?");
   EXPECT_EQ(number("poses-received"), published);
@@ -298,12 +300,13 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   const double full = number("trajectory-points");
   EXPECT_GT(full, 100);
   // Half-way on the slider: half of the trajectory, the map of then.
-  ASSERT_TRUE(browser.Evaluate("(() => { const s = document.getElementById('slider'); "
-                               "s.value = 500; s.oninput(); return s.value; })()",
-                               &error))
+  ASSERT_TRUE(
+      browser.Evaluate("(() => { const s = document.getElementById('slider'); "
+                       "s.value = 500; s.oninput(); return s.value; })()",
+                       &error))
       << error;
-  ASSERT_TRUE(WaitFor([&] { return number("trajectory-points") < full * 0.7; },
-                      std::chrono::seconds(10)))
+  ASSERT_TRUE(
+      WaitFor([&] { return number("trajectory-points") < full * 0.7; }, std::chrono::seconds(10)))
       << number("trajectory-points") << " of " << full;
   EXPECT_GT(number("trajectory-points"), full * 0.3);
   EXPECT_EQ(browser.Text("page-error").value_or("?"), "");

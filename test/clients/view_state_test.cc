@@ -1,17 +1,18 @@
 // `viwid view`'s store (bounded, decimated, JSON the page can parse) and its
 // HTTP server (limits, refusals) in process, over real TCP on loopback.
+#include "viwid/tool/view_state.h"
+
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
-#include <gtest/gtest.h>
 #include <thread>
 
 #include "raw_http.h"
 #include "viwid/tool/view_http.h"
-#include "viwid/tool/view_state.h"
 
 namespace viwid::tool {
 namespace {
@@ -133,8 +134,8 @@ std::string Exchange(int port, const std::string& request) {
 }
 
 std::string Get(int port, const std::string& path) {
-  return Exchange(port, "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
-                            "\r\n\r\n");
+  return Exchange(
+      port, "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n\r\n");
 }
 
 class ViewServer : public ::testing::Test {
@@ -162,12 +163,12 @@ TEST_F(ViewServer, ServesKnownPathsAndRefusesEverythingElse) {
   EXPECT_EQ(Get(port_, "/../index.html").rfind("HTTP/1.1 404", 0), 0u);
   EXPECT_EQ(Exchange(port_, "POST / HTTP/1.1\r\n" + host + "\r\n").rfind("HTTP/1.1 405", 0), 0u);
   EXPECT_EQ(Exchange(port_, "garbage\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
-  EXPECT_EQ(Exchange(port_, "GET / HTTP/1.1\r\nHost: evil.example\r\n\r\n").rfind("HTTP/1.1 403", 0),
-            0u);
-  EXPECT_EQ(Exchange(port_, "GET / HTTP/1.1\r\n" + host + "X: " + std::string(100000, 'a') +
-                                "\r\n\r\n")
-                .rfind("HTTP/1.1 431", 0),
-            0u);
+  EXPECT_EQ(
+      Exchange(port_, "GET / HTTP/1.1\r\nHost: evil.example\r\n\r\n").rfind("HTTP/1.1 403", 0), 0u);
+  EXPECT_EQ(
+      Exchange(port_, "GET / HTTP/1.1\r\n" + host + "X: " + std::string(100000, 'a') + "\r\n\r\n")
+          .rfind("HTTP/1.1 431", 0),
+      0u);
   const HttpStats st = server_->stats();
   EXPECT_EQ(st.not_found, 2u);
   EXPECT_EQ(st.bad_request, 2u);

@@ -1,4 +1,5 @@
-// viwid view [R.viwidrec [--groundtruth GT.tum]] [--listen HOST:PORT] [--endpoint URL | --config FILE]
+// viwid view [R.viwidrec [--groundtruth GT.tum]] [--listen HOST:PORT] [--endpoint URL | --config
+// FILE]
 //
 // Glue: a daemon's publish socket (or a recording) -> ViewState -> the HTTP
 // server's event stream. The page (clients/tool/view/) draws it.
@@ -205,8 +206,7 @@ int CmdView(int argc, char** argv) {
       static_cast<unsigned long long>(st.bad_request),
       static_cast<unsigned long long>(st.not_found),
       static_cast<unsigned long long>(st.forbidden_host),
-      static_cast<unsigned long long>(st.too_large),
-      static_cast<unsigned long long>(st.timed_out));
+      static_cast<unsigned long long>(st.too_large), static_cast<unsigned long long>(st.timed_out));
   if (sub && sub->malformed()) {
     std::printf("(%llu malformed messages skipped)\n",
                 static_cast<unsigned long long>(sub->malformed()));

@@ -197,11 +197,11 @@ void HttpServer::Loop() {
       if (c->dead) continue;
       if (c->stream) {
         for (const std::string& p : pending) c->out += p;
-        if (pending.empty() && now - c->last_write > std::chrono::milliseconds(limits_.heartbeat_ms)) {
+        if (pending.empty() &&
+            now - c->last_write > std::chrono::milliseconds(limits_.heartbeat_ms)) {
           c->out += ": ping\n\n";
         }
-        if (c->out.size() - c->out_sent >
-            limits_.max_stream_backlog_bytes + c->backlog_allowance) {
+        if (c->out.size() - c->out_sent > limits_.max_stream_backlog_bytes + c->backlog_allowance) {
           c->dead = true;
           std::lock_guard<std::mutex> lock(mutex_);
           ++stats_.streams_dropped;
@@ -243,7 +243,8 @@ void HttpServer::Accept() {
     if (static_cast<int>(connections_.size()) >= limits_.max_connections) {
       // Best effort: one non-blocking write of a tiny answer, then close.
       const std::string body = "too many connections\n";
-      const std::string r = StatusHead(503, "Service Unavailable", "text/plain", body.size()) + body;
+      const std::string r =
+          StatusHead(503, "Service Unavailable", "text/plain", body.size()) + body;
       [[maybe_unused]] const ssize_t n = ::send(fd, r.data(), r.size(), MSG_NOSIGNAL);
       ::close(fd);
       std::lock_guard<std::mutex> lock(mutex_);
@@ -298,8 +299,7 @@ void HttpServer::Respond(Connection* c, const std::string& head_and_body) {
   Flush(c);
 }
 
-void HttpServer::Refuse(Connection* c, int code, const char* reason,
-                        uint64_t HttpStats::*counter) {
+void HttpServer::Refuse(Connection* c, int code, const char* reason, uint64_t HttpStats::*counter) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++(stats_.*counter);
@@ -322,8 +322,7 @@ void HttpServer::HandleRequest(Connection* c, size_t head_end) {
   // METHOD SP TARGET SP HTTP/1.x
   const size_t s1 = line.find(' ');
   const size_t s2 = s1 == std::string::npos ? s1 : line.find(' ', s1 + 1);
-  if (s2 == std::string::npos || line.compare(s2 + 1, 7, "HTTP/1.") != 0 ||
-      line.size() != s2 + 9) {
+  if (s2 == std::string::npos || line.compare(s2 + 1, 7, "HTTP/1.") != 0 || line.size() != s2 + 9) {
     Refuse(c, 400, "Bad Request", &HttpStats::bad_request);
     return;
   }
@@ -337,8 +336,8 @@ void HttpServer::HandleRequest(Connection* c, size_t head_end) {
   size_t pos = line_end;
   while (pos != std::string::npos && pos < head.size()) {
     const size_t next = head.find('\n', pos + 1);
-    std::string h = head.substr(pos + 1, next == std::string::npos ? std::string::npos
-                                                                   : next - pos - 1);
+    std::string h =
+        head.substr(pos + 1, next == std::string::npos ? std::string::npos : next - pos - 1);
     if (!h.empty() && h.back() == '\r') h.pop_back();
     const size_t colon = h.find(':');
     if (colon != std::string::npos && LowerAscii(h.substr(0, colon)) == "host") {
@@ -392,8 +391,8 @@ void HttpServer::HandleRequest(Connection* c, size_t head_end) {
 
 void HttpServer::Flush(Connection* c) {
   while (c->out_sent < c->out.size()) {
-    const ssize_t n = ::send(c->fd, c->out.data() + c->out_sent, c->out.size() - c->out_sent,
-                             MSG_NOSIGNAL);
+    const ssize_t n =
+        ::send(c->fd, c->out.data() + c->out_sent, c->out.size() - c->out_sent, MSG_NOSIGNAL);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) c->dead = true;
       break;

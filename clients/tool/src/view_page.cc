@@ -12,9 +12,7 @@ namespace viwid::tool {
 
 namespace {
 
-bool HasIndex(const std::string& dir) {
-  return std::ifstream(dir + "/index.html").good();
-}
+bool HasIndex(const std::string& dir) { return std::ifstream(dir + "/index.html").good(); }
 
 // The directory of the running executable, from /proc/self/exe.
 std::string ExecutableDir() {

@@ -132,9 +132,7 @@ void ViewState::OnApMap(const v1::ApMap& map) {
   ThinOlderHalf(&maps_, limits_.max_maps);
 }
 
-void ViewState::OnMapToOdom(const v1::MapToOdom& m) {
-  map_to_odom_ = m.transform();
-}
+void ViewState::OnMapToOdom(const v1::MapToOdom& m) { map_to_odom_ = m.transform(); }
 
 void ViewState::OnStatus(const v1::Status& status) {
   status_ = status;
