@@ -3,6 +3,7 @@
 # for the 2D-FFT baseline's delay axis.
 add_library(viwid_csi STATIC
   src/array_geometry.cc
+  src/array_presets.cc
   src/azimuth_search.cc
   src/bearing_estimator.cc
   src/calibration.cc
@@ -10,6 +11,7 @@ add_library(viwid_csi STATIC
   src/fft2d.cc
   src/frontend.cc
   src/hermitian_eigen.cc
+  src/layout_detect.cc
   src/music.cc
   src/packet_check.cc
   src/pcab.cc

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "viwid/csi/array_presets.h"
+
 namespace viwid::daemon {
 
 namespace {
@@ -77,6 +79,17 @@ csi::FrontendOptions ToFrontendOptions(const v1::FrontendConfig& c) {
   return o;
 }
 
+// Antenna positions of a hardware preset layout (config.proto, array_presets.h).
+std::vector<Eigen::Vector2d> HardwarePresetPositions(v1::ArrayConfig::Layout layout) {
+  switch (layout) {
+    case v1::ArrayConfig::WIROS_SQUARE: return csi::WirosSquare19mm().positions();
+    case v1::ArrayConfig::WIROS_LINEAR: return csi::WirosLinear26mm().positions();
+    case v1::ArrayConfig::WIROS_LINEAR_SEQUENTIAL:
+      return csi::WirosLinear26mmSequential().positions();
+    default: return {};
+  }
+}
+
 }  // namespace
 
 Eigen::Isometry3d MountingTransform(const v1::ArrayConfig& a) {
@@ -136,6 +149,14 @@ bool MakePipelineOptions(const v1::DaemonConfig& config, PipelineOptions* out,
   switch (a.layout()) {
     case v1::ArrayConfig::LINEAR: o.array.layout = ArraySpec::Layout::kLinear; break;
     case v1::ArrayConfig::CUSTOM: o.array.layout = ArraySpec::Layout::kCustom; break;
+    case v1::ArrayConfig::WIROS_SQUARE:
+    case v1::ArrayConfig::WIROS_LINEAR:
+    case v1::ArrayConfig::WIROS_LINEAR_SEQUENTIAL:
+      // A hardware preset is a custom layout whose positions the csi core
+      // knows (array_presets.h); antenna_xy is ignored for it.
+      o.array.layout = ArraySpec::Layout::kCustom;
+      o.array.custom_xy = HardwarePresetPositions(a.layout());
+      break;
     default: o.array.layout = ArraySpec::Layout::kSquare19mm; break;
   }
   o.array.num_antennas = static_cast<int>(std::min<uint32_t>(a.num_antennas(), 1024));
@@ -144,7 +165,7 @@ bool MakePipelineOptions(const v1::DaemonConfig& config, PipelineOptions* out,
     *error = "array.antenna_xy must hold x, y pairs (an even count)";
     return false;
   }
-  for (int i = 0; i + 1 < a.antenna_xy_size(); i += 2) {
+  for (int i = 0; a.layout() == v1::ArrayConfig::CUSTOM && i + 1 < a.antenna_xy_size(); i += 2) {
     o.array.custom_xy.emplace_back(a.antenna_xy(i), a.antenna_xy(i + 1));
   }
   o.array.body_T_array = MountingTransform(a);

@@ -139,6 +139,9 @@ void CheckEndpoints(const v1::EndpointConfig& e, Checker* c) {
 void CheckArray(const v1::ArrayConfig& a, Checker* c) {
   switch (a.layout()) {
     case v1::ArrayConfig::SQUARE_19MM:
+    case v1::ArrayConfig::WIROS_SQUARE:
+    case v1::ArrayConfig::WIROS_LINEAR:
+    case v1::ArrayConfig::WIROS_LINEAR_SEQUENTIAL:
       break;
     case v1::ArrayConfig::LINEAR:
       c->AtLeast("array.num_antennas", a.num_antennas(), 2);
@@ -152,7 +155,8 @@ void CheckArray(const v1::ArrayConfig& a, Checker* c) {
       for (double v : a.antenna_xy()) c->Finite("array.antenna_xy", v);
       break;
     default:
-      c->Fail("array.layout", "must be SQUARE_19MM, LINEAR or CUSTOM");
+      c->Fail("array.layout", "must be SQUARE_19MM, LINEAR, CUSTOM, WIROS_SQUARE, WIROS_LINEAR or "
+              "WIROS_LINEAR_SEQUENTIAL");
   }
   for (double v : {a.mount_x_m(), a.mount_y_m(), a.mount_z_m(), a.mount_roll_rad(),
                    a.mount_pitch_rad(), a.mount_yaw_rad()}) {

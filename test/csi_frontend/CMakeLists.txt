@@ -1,6 +1,7 @@
 # CSI frontend and channel simulator tests (GoogleTest, discovered by CTest).
 add_executable(viwid_csi_tests
   array_geometry_test.cc
+  array_presets_test.cc
   azimuth_search_test.cc
   bad_input_test.cc
   calibration_test.cc
@@ -9,6 +10,7 @@ add_executable(viwid_csi_tests
   fft2d_test.cc
   frontend_test.cc
   invariance_test.cc
+  layout_detect_test.cc
   multipath_test.cc
   single_path_test.cc
   subcarriers_test.cc)

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "viwid/csi/array_presets.h"
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/io/config.h"
 
@@ -159,6 +160,39 @@ TEST(PipelineOptions, ArrayLayouts) {
   config.mutable_frontend()->set_calibration_file("/nonexistent/cal.txt");
   EXPECT_FALSE(MakePipelineOptions(config, &o, &error));
   EXPECT_NE(error.find("calibration_file"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace viwid::daemon
+
+namespace viwid::daemon {
+namespace {
+
+// The hardware presets as a user writes them, through the config parser and
+// checker into the geometry the csi core defines for that hardware.
+TEST(PipelineOptions, HardwarePresetLayouts) {
+  const std::pair<const char*, csi::ArrayGeometry> presets[] = {
+      {"WIROS_SQUARE", csi::WirosSquare19mm()},
+      {"WIROS_LINEAR", csi::WirosLinear26mm()},
+      {"WIROS_LINEAR_SEQUENTIAL", csi::WirosLinear26mmSequential()}};
+  for (const auto& [name, expected] : presets) {
+    v1::DaemonConfig config;
+    std::string error;
+    ASSERT_TRUE(io::ParseDaemonConfig(std::string("array { layout: ") + name + " mount_yaw_rad: 0.5 }",
+                                      "test", &config, &error))
+        << name << ": " << error;
+    ASSERT_TRUE(io::CheckDaemonConfig(config, &error)) << name << ": " << error;
+    PipelineOptions o;
+    ASSERT_TRUE(MakePipelineOptions(config, &o, &error)) << error;
+    auto g = BuildArrayGeometry(o.array, 0, &error);
+    ASSERT_TRUE(g.has_value()) << error;
+    ASSERT_EQ(g->num_antennas(), expected.num_antennas()) << name;
+    for (int m = 0; m < expected.num_antennas(); ++m) {
+      EXPECT_TRUE(g->positions()[m].isApprox(expected.positions()[m])) << name << " antenna " << m;
+    }
+    EXPECT_EQ(g->front_back_ambiguous(), expected.front_back_ambiguous()) << name;
+    EXPECT_NEAR(Eigen::AngleAxisd(g->body_T_array().linear()).angle(), 0.5, 1e-12) << name;
+  }
 }
 
 }  // namespace
