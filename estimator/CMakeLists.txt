@@ -14,6 +14,7 @@ add_library(viwid_estimator
   src/pose_covariance.cc
   src/block_covariance.cc
   src/bearing_thinning.cc
+  src/turn_consistency.cc
   src/ap_initializer.cc
   src/fixed_ray_sigma.cc
   src/factors/odometry_factor.cc

@@ -97,11 +97,13 @@ LayoutDetection DetectLayout(const ArrayGeometry& configured,
   }
   d.packets = static_cast<int>(samples.size());
   const TruthIndex truth(samples);
-  std::vector<int> order(static_cast<size_t>(m));
-  std::iota(order.begin(), order.end(), 0);
   const std::vector<Eigen::Vector2d>& base = configured.positions();
-  do {
-    for (bool mirrored : {false, true}) {
+  // Plain orders first, so that a geometry reachable both ways (any
+  // mirror of a square is also a reordering) is described without a mirror.
+  for (bool mirrored : {false, true}) {
+    std::vector<int> order(static_cast<size_t>(m));
+    std::iota(order.begin(), order.end(), 0);
+    do {
       LayoutCandidate c;
       c.order = order;
       c.mirrored = mirrored;
@@ -110,8 +112,6 @@ LayoutDetection DetectLayout(const ArrayGeometry& configured,
         if (mirrored) p.y() = -p.y();
         c.positions.push_back(p);
       }
-      // Symmetric arrays reach one geometry by several (order, mirror)
-      // pairs; the first (identity first) stands for all.
       const bool seen = std::any_of(d.ranked.begin(), d.ranked.end(), [&](const LayoutCandidate& o) {
         return SamePositions(o.positions, c.positions);
       });
@@ -122,8 +122,8 @@ LayoutDetection DetectLayout(const ArrayGeometry& configured,
       Score(*g, samples, options, calibration, truth, &c);
       if (c.identity()) d.configured = c;
       d.ranked.push_back(std::move(c));
-    }
-  } while (std::next_permutation(order.begin(), order.end()));
+    } while (std::next_permutation(order.begin(), order.end()));
+  }
   std::stable_sort(d.ranked.begin(), d.ranked.end(),
                    [](const LayoutCandidate& a, const LayoutCandidate& b) {
                      return a.median_error_rad < b.median_error_rad;

@@ -5,6 +5,7 @@ set(VIWID_CLIENT_TESTS
   ap_map_io_test.cc
   client_lib_test.cc
   bearings_csv_test.cc
+  calibrate_test.cc
   eval_test.cc
   cli_test.cc
   import_test.cc
@@ -15,6 +16,7 @@ set(VIWID_CLIENT_TESTS
 add_executable(viwid_clients_test ${VIWID_CLIENT_TESTS})
 target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP
   GTest::gtest_main viwid_warnings)
+target_include_directories(viwid_clients_test PRIVATE ${PROJECT_SOURCE_DIR}/test/csi_frontend)
 gtest_discover_tests(viwid_clients_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30)
 
 # Against the real daemon (process on ipc endpoints in a temporary directory):

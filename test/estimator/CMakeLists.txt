@@ -11,6 +11,7 @@ set(VIWID_EST_TESTS
   fixed_ray_sigma_test
   pose_covariance_test
   vertical_test
+  turn_consistency_test
 )
 foreach(t ${VIWID_EST_TESTS})
   add_executable(est_${t} ${t}.cc)

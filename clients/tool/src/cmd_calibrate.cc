@@ -1,12 +1,19 @@
 // viwid calibrate R --output CAL [--config C] (--groundtruth GT.tum --aps-truth T.csv |
 // --bearing-rad A)
+// viwid calibrate R --detect-layout [--output SNIPPET] ...: which antenna order matches the CSI.
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
+
+#include <google/protobuf/text_format.h>
 
 #include "viwid/csi/calibration.h"
 #include "viwid/csi/calibration_estimate.h"
+#include "viwid/csi/array_presets.h"
+#include "viwid/csi/layout_detect.h"
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/daemon/translate.h"
 #include "viwid/io/recording.h"
@@ -27,6 +34,100 @@ double AzimuthInArray(const Eigen::Isometry3d& world_T_array, const Eigen::Vecto
   return std::atan2(d.y(), d.x());
 }
 
+double Degrees(double rad) { return rad * 180.0 / M_PI; }
+
+// The layout enum whose geometry is exactly these positions, if any: the
+// snippet then names the hardware instead of listing coordinates.
+std::optional<v1::ArrayConfig::Layout> PresetWithPositions(const std::vector<Eigen::Vector2d>& xy) {
+  const std::pair<v1::ArrayConfig::Layout, csi::ArrayGeometry> presets[] = {
+      {v1::ArrayConfig::SQUARE_19MM, csi::ArrayGeometry::Square19mm()},
+      {v1::ArrayConfig::WIROS_SQUARE, csi::WirosSquare19mm()},
+      {v1::ArrayConfig::WIROS_LINEAR, csi::WirosLinear26mm()},
+      {v1::ArrayConfig::WIROS_LINEAR_SEQUENTIAL, csi::WirosLinear26mmSequential()}};
+  for (const auto& [layout, g] : presets) {
+    if (g.num_antennas() != static_cast<int>(xy.size())) continue;
+    bool same = true;
+    for (size_t m = 0; m < xy.size() && same; ++m) same = (g.positions()[m] - xy[m]).norm() < 1e-9;
+    if (same) return layout;
+  }
+  return std::nullopt;
+}
+
+std::string Describe(const csi::LayoutCandidate& c) {
+  std::ostringstream o;
+  o << "order";
+  for (int i : c.order) o << ' ' << i;
+  if (c.mirrored) o << " mirrored";
+  if (auto preset = PresetWithPositions(c.positions)) {
+    o << " (" << v1::ArrayConfig::Layout_Name(*preset) << ")";
+  }
+  return o.str();
+}
+
+// The configured array block with the candidate's geometry (mounting kept).
+std::string ArraySnippet(const v1::ArrayConfig& configured, const csi::LayoutCandidate& c) {
+  v1::ArrayConfig a = configured;
+  a.clear_antenna_xy();
+  a.clear_num_antennas();
+  a.clear_linear_spacing_m();
+  if (auto preset = PresetWithPositions(c.positions)) {
+    a.set_layout(*preset);
+  } else {
+    a.set_layout(v1::ArrayConfig::CUSTOM);
+    for (const Eigen::Vector2d& p : c.positions) {
+      // Micrometres: round-off of the permuted positions stays out of the file.
+      a.add_antenna_xy(std::round(p.x() * 1e6) / 1e6);
+      a.add_antenna_xy(std::round(p.y() * 1e6) / 1e6);
+    }
+  }
+  // Zero mounting fields are the defaults: left out of the snippet.
+  if (a.mount_x_m() == 0) a.clear_mount_x_m();
+  if (a.mount_y_m() == 0) a.clear_mount_y_m();
+  if (a.mount_z_m() == 0) a.clear_mount_z_m();
+  if (a.mount_roll_rad() == 0) a.clear_mount_roll_rad();
+  if (a.mount_pitch_rad() == 0) a.clear_mount_pitch_rad();
+  if (a.mount_yaw_rad() == 0) a.clear_mount_yaw_rad();
+  std::string body;
+  google::protobuf::TextFormat::Printer printer;
+  printer.SetInitialIndentLevel(1);
+  printer.PrintToString(a, &body);
+  return "array {\n" + body + "}\n";
+}
+
+// --detect-layout: prints the ranking and the snippet; writes it to --output.
+int ReportLayout(const csi::LayoutDetection& d, const v1::ArrayConfig& configured,
+                 const std::string& output) {
+  if (!d.error.empty()) throw std::runtime_error("layout detection: " + d.error);
+  const csi::LayoutCandidate& best = d.ranked.front();
+  std::printf("layout detection: %d packets with a known bearing, %zu distinct antenna orders\n",
+              d.packets, d.ranked.size());
+  std::printf("  configured  %-40s median %6.1f deg, p90 %6.1f deg (%d bearings)\n",
+              Describe(d.configured).c_str(), Degrees(d.configured.median_error_rad),
+              Degrees(d.configured.p90_error_rad), d.configured.bearings);
+  for (size_t i = 0; i < std::min<size_t>(5, d.ranked.size()); ++i) {
+    const csi::LayoutCandidate& c = d.ranked[i];
+    std::printf("  %-10s  %-40s median %6.1f deg, p90 %6.1f deg\n", i == 0 ? "best" : "",
+                Describe(c).c_str(), Degrees(c.median_error_rad), Degrees(c.p90_error_rad));
+  }
+  if (best.identity()) {
+    std::printf("the configured layout fits best; nothing to change\n");
+  } else {
+    std::printf("the configured layout does NOT fit: use this instead\n");
+  }
+  const std::string snippet = ArraySnippet(configured, best);
+  std::fputs(snippet.c_str(), stdout);
+  if (!output.empty()) {
+    std::ofstream f(output);
+    f << "# viwid calibrate --detect-layout: best of " << d.ranked.size()
+      << " antenna orders, median bearing error " << Degrees(best.median_error_rad)
+      << " deg (configured: " << Degrees(d.configured.median_error_rad) << " deg)\n"
+      << snippet;
+    if (!f.good()) throw std::runtime_error("cannot write " + output);
+    std::printf("wrote %s\n", output.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int CmdCalibrate(int argc, char** argv) {
@@ -38,7 +139,11 @@ int CmdCalibrate(int argc, char** argv) {
               "frontend's estimator, and writes a calibration file for the daemon's\n"
               "frontend.calibration_file. True bearings come either from a ground-truth\n"
               "trajectory and the true AP positions (the array mounting from --config), or,\n"
-              "for a static capture, from one known bearing (--bearing-rad, array frame).");
+              "for a static capture, from one known bearing (--bearing-rad, array frame).\n"
+              "--detect-layout instead tries every antenna order and mirror of the\n"
+              "configured geometry on the same packets, prints each one's median bearing\n"
+              "error beside the configured one's, and the array block of the best (written\n"
+              "to --output if given).");
   p.AddPositional("R", "recording with CSI packets");
   p.AddOption("output", "CAL", "calibration file to write (required)");
   p.AddOption("config", "C", "the daemon's configuration (array geometry and mounting)");
@@ -47,12 +152,14 @@ int CmdCalibrate(int argc, char** argv) {
   p.AddOption("bearing-rad", "A", "the one true bearing of a static capture, array frame");
   p.AddOption("ap", "ID", "with --bearing-rad: use only this transmitter's packets");
   p.AddFlag("per-subcarrier", "estimate one gain per antenna and subcarrier");
+  p.AddFlag("detect-layout", "find the antenna order and mirror that fit the CSI best");
   p.AddOption("max-packets", "N", "use at most N packets", "20000");
   if (!p.Parse(argc, argv)) {
     std::cout << p.Help();
     return 0;
   }
-  if (!p.Has("output")) throw UsageError("--output is required");
+  const bool detect = p.GetFlag("detect-layout");
+  if (!detect && !p.Has("output")) throw UsageError("--output is required");
   const bool fixed = p.Has("bearing-rad");
   if (fixed == (p.Has("groundtruth") || p.Has("aps-truth"))) {
     throw UsageError("give either --groundtruth with --aps-truth, or --bearing-rad");
@@ -108,6 +215,12 @@ int CmdCalibrate(int argc, char** argv) {
   if (samples.empty()) throw std::runtime_error("no usable CSI packets with a known bearing");
   auto geometry = daemon::BuildArrayGeometry(options.array, channel, &error);
   if (!geometry) throw std::runtime_error(error);
+  if (detect) {
+    // The frontend as the daemon runs it (its options, its calibration).
+    const csi::LayoutDetection d =
+        csi::DetectLayout(*geometry, samples, options.frontend, options.calibration);
+    return ReportLayout(d, config.array(), p.Get("output"));
+  }
   csi::CalibrationEstimateOptions eo;
   eo.per_subcarrier = p.GetFlag("per-subcarrier");
   eo.nexmon_subband_fix = config.frontend().nexmon_subband_fix();

@@ -1,0 +1,195 @@
+#include "viwid/estimator/turn_consistency.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace viwid::est {
+namespace {
+
+constexpr double kTurnPi = 3.14159265358979323846;
+constexpr size_t kMaxRecentPerAp = 512;  // ~50 s of bearings at 10 Hz: never reached in 4 s
+
+double WrapTurnAngle(double a) {
+  double r = std::remainder(a, 2.0 * kTurnPi);
+  if (r <= -kTurnPi) r += 2.0 * kTurnPi;
+  return r;
+}
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+// Heading of the body's x axis in the odometry frame's horizontal plane.
+double YawOf(const Eigen::Isometry3d& odom_T_body) {
+  const Eigen::Matrix3d r = odom_T_body.linear();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+}  // namespace
+
+const char* ToString(TurnVerdict v) {
+  switch (v) {
+    case TurnVerdict::kNotEnoughTurns: return "not_enough_turns";
+    case TurnVerdict::kConsistent: return "consistent";
+    case TurnVerdict::kMovesWithYaw: return "moves_with_yaw";
+    case TurnVerdict::kWrongAmount: return "wrong_amount";
+    case TurnVerdict::kInconsistent: return "inconsistent";
+  }
+  return "unknown";
+}
+
+const char* LikelyCause(TurnVerdict v) {
+  switch (v) {
+    case TurnVerdict::kMovesWithYaw:
+      return "bearings turn WITH the robot instead of against it: the antenna order is "
+             "mirrored (e.g. listed clockwise), the array is mounted upside down without "
+             "array.mount_roll_rad, or the CSI's phase sign is flipped (conjugated CSI)";
+    case TurnVerdict::kWrongAmount:
+      return "bearings turn the right way by the wrong angle: the array's spacing or size "
+             "in the configuration does not match the hardware";
+    case TurnVerdict::kInconsistent:
+      return "bearings do not follow the robot's turns: the antenna order of array.layout "
+             "does not match the CSI's rows (run `viwid calibrate --detect-layout` on a "
+             "capture with known bearings), or the bearings are not from this array";
+    default: return "";
+  }
+}
+
+TurnConsistency::TurnConsistency(TurnConsistencyOptions options, const Eigen::Matrix3d& body_R_array)
+    : options_(options), body_R_array_(body_R_array) {}
+
+void TurnConsistency::AddOdometry(const OdometrySample& s) {
+  if (!s.odom_T_body.matrix().allFinite()) return;
+  if (!odometry_.empty() && s.t_ns <= odometry_.back().t_ns) return;
+  double yaw = YawOf(s.odom_T_body);
+  if (!odometry_.empty()) {
+    // Unwrapped: a turn through +-180 deg is a turn, not a jump.
+    yaw = odometry_.back().yaw + WrapTurnAngle(yaw - odometry_.back().yaw);
+  }
+  odometry_.push_back({s.t_ns, yaw, s.odom_T_body.translation().head<2>()});
+  // Bearings arrive up to the reorder lateness after their odometry, and each
+  // is compared with bearings up to max_turn_s older: twice that is enough.
+  const auto keep_ns = static_cast<int64_t>(2e9 * options_.max_turn_s) + 2'000'000'000;
+  while (odometry_.size() > 2 && odometry_.front().t_ns < s.t_ns - keep_ns) odometry_.pop_front();
+}
+
+bool TurnConsistency::StateAt(int64_t t, double* yaw, Eigen::Vector2d* xy) const {
+  if (odometry_.empty() || t < odometry_.front().t_ns || t > odometry_.back().t_ns) return false;
+  auto hi = std::lower_bound(odometry_.begin(), odometry_.end(), t,
+                             [](const OdomPoint& p, int64_t v) { return p.t_ns < v; });
+  if (hi->t_ns == t || hi == odometry_.begin()) {
+    *yaw = hi->yaw;
+    *xy = hi->xy;
+    return true;
+  }
+  const OdomPoint& a = *(hi - 1);
+  const double f = static_cast<double>(t - a.t_ns) / static_cast<double>(hi->t_ns - a.t_ns);
+  *yaw = a.yaw + f * (hi->yaw - a.yaw);
+  *xy = a.xy + f * (hi->xy - a.xy);
+  return true;
+}
+
+void TurnConsistency::AddBearing(const BearingMeasurement& b) {
+  if (b.front_back_ambiguous) {
+    ++ambiguous_skipped_;
+    return;
+  }
+  if (!std::isfinite(b.azimuth_rad)) return;
+  double yaw = 0.0;
+  Eigen::Vector2d xy;
+  if (!StateAt(b.t_ns, &yaw, &xy)) return;
+  const Eigen::Vector3d dir =
+      body_R_array_ * Eigen::Vector3d(std::cos(b.azimuth_rad), std::sin(b.azimuth_rad), 0.0);
+  const double az = std::atan2(dir.y(), dir.x());
+
+  auto it = aps_.find(b.ap_id);
+  if (it == aps_.end()) {
+    if (aps_.size() >= options_.max_aps) {
+      auto oldest = std::min_element(aps_.begin(), aps_.end(), [](const auto& x, const auto& y) {
+        return x.second.last_t_ns < y.second.last_t_ns;
+      });
+      aps_.erase(oldest);
+    }
+    it = aps_.emplace(b.ap_id, ApTrack{}).first;
+  }
+  ApTrack& ap = it->second;
+  ap.last_t_ns = b.t_ns;
+  const auto window_ns = static_cast<int64_t>(1e9 * options_.max_turn_s);
+  while (!ap.recent.empty() &&
+         (ap.recent.front().t_ns < b.t_ns - window_ns || ap.recent.front().t_ns > b.t_ns)) {
+    ap.recent.pop_front();
+  }
+  // The largest usable turn since an earlier bearing of this AP.
+  const Seen* from = nullptr;
+  for (const Seen& s : ap.recent) {
+    const double turn = std::abs(yaw - s.yaw);
+    if (turn < options_.min_turn_rad || turn > options_.max_turn_rad) continue;
+    if ((xy - s.xy).norm() > options_.max_translation_m) continue;
+    if (!from || turn > std::abs(yaw - from->yaw)) from = &s;
+  }
+  if (from) {
+    ap.turns.push_back({WrapTurnAngle(az - from->azimuth_body), yaw - from->yaw});
+    while (ap.turns.size() > options_.max_turns_per_ap) ap.turns.pop_front();
+    // The next turn starts here: turns do not share bearings.
+    ap.recent.clear();
+  }
+  ap.recent.push_back({b.t_ns, az, yaw, xy});
+  while (ap.recent.size() > kMaxRecentPerAp) ap.recent.pop_front();
+}
+
+TurnConsistencyFigures TurnConsistency::Figures(const std::vector<Turn>& turns) const {
+  TurnConsistencyFigures f;
+  f.turns = static_cast<int>(turns.size());
+  if (turns.empty()) return f;
+  std::vector<double> ratios, residuals;
+  int agree = 0, mirror = 0;
+  for (const Turn& t : turns) {
+    ratios.push_back(t.bearing_change / -t.yaw_change);
+    const double residual = std::abs(WrapTurnAngle(t.bearing_change + t.yaw_change));
+    residuals.push_back(residual);
+    const double tolerance = options_.agree_fraction_of_turn * std::abs(t.yaw_change);
+    if (residual <= tolerance) ++agree;
+    if (std::abs(WrapTurnAngle(t.bearing_change - t.yaw_change)) <= tolerance) ++mirror;
+  }
+  const double n = static_cast<double>(turns.size());
+  f.median_ratio = MedianOf(ratios);
+  f.median_residual_rad = MedianOf(residuals);
+  f.agreeing = agree / n;
+  if (f.turns < options_.min_turns) return f;
+  if (std::abs(f.median_ratio - 1.0) <= 0.25 && f.agreeing >= options_.min_agreeing) {
+    f.verdict = TurnVerdict::kConsistent;
+  } else if (std::abs(f.median_ratio + 1.0) <= 0.25 && mirror / n >= options_.min_agreeing) {
+    f.verdict = TurnVerdict::kMovesWithYaw;
+  } else if (f.median_ratio >= 0.3 && std::abs(f.median_ratio - 1.0) > 0.25) {
+    f.verdict = TurnVerdict::kWrongAmount;
+  } else {
+    f.verdict = TurnVerdict::kInconsistent;
+  }
+  return f;
+}
+
+TurnConsistencyReport TurnConsistency::Report() const {
+  TurnConsistencyReport r;
+  r.ambiguous_bearings_skipped = ambiguous_skipped_;
+  std::vector<Turn> all;
+  for (const auto& [id, ap] : aps_) {
+    std::vector<Turn> turns(ap.turns.begin(), ap.turns.end());
+    all.insert(all.end(), turns.begin(), turns.end());
+    if (turns.empty()) continue;
+    TurnConsistencyFigures f = Figures(turns);
+    f.ap_id = id;
+    r.aps.push_back(std::move(f));
+  }
+  r.overall = Figures(all);
+  return r;
+}
+
+void TurnConsistency::Reset() {
+  odometry_.clear();
+  aps_.clear();
+}
+
+}  // namespace viwid::est

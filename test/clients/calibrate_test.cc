@@ -1,0 +1,90 @@
+// `viwid calibrate --detect-layout` on a capture whose CSI rows are in another
+// antenna order than the configuration says (WiROS's square order, configured
+// as the default SQUARE_19MM): the tool names the right order beside the
+// configured one's error and writes an array block that works.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "rotating_capture.h"
+#include "tool_runner.h"
+#include "viwid/csi/array_presets.h"
+#include "viwid/io/recording.h"
+#include "viwid/tool/convert.h"
+#include "viwid/tool/tum.h"
+
+namespace viwid::tool {
+namespace {
+
+using testing::Viwid;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A robot turning on the spot at the origin beside an AP 5 m along +x: the
+// recording's CSI (rows in `wired` order), its ground truth and the AP file.
+void WriteTurningCapture(const csi::ArrayGeometry& wired, const std::string& dir) {
+  const auto capture = csi::testing::RotatingCapture(wired, 1500, 11);
+  io::RecordingWriter w;
+  std::string error;
+  v1::RecordingHeader header;
+  header.set_producer("calibrate_test");
+  ASSERT_TRUE(w.Open(dir + "/cap.viwidrec", header, &error)) << error;
+  Trajectory gt;
+  for (const csi::CalibrationSample& s : capture) {
+    v1::Envelope e;
+    csi::CsiPacket packet = s.packet;
+    packet.transmitter = "ap1";
+    packet.rssi_dbm = -50.0;
+    *e.mutable_csi() = CsiToProto(packet);
+    ASSERT_TRUE(w.Append(e, &error)) << error;
+    // The AP is at azimuth 0 in the world; seen at azimuth a from a body
+    // with yaw -a.
+    StampedPose p;
+    p.t_ns = s.packet.t_ns;
+    p.pose.linear() = Eigen::AngleAxisd(-s.true_azimuth_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    gt.push_back(p);
+  }
+  ASSERT_TRUE(w.Close(&error)) << error;
+  WriteTum(dir + "/gt.tum", gt);
+  std::ofstream(dir + "/aps.csv") << "ap_id,x,y,z\nap1,5,0,0\n";
+}
+
+TEST(CalibrateDetectLayout, FindsTheWirosOrderOfAPermutedCaptureAndWritesTheSnippet) {
+  const std::string d = ::testing::TempDir() + "/detect_layout";
+  ASSERT_EQ(std::system(("rm -rf " + d + " && mkdir -p " + d).c_str()), 0);
+  WriteTurningCapture(csi::WirosSquare19mm(), d);
+  std::ofstream(d + "/square.textproto") << "array { layout: SQUARE_19MM mount_z_m: 0 }\n";
+  ::testing::internal::CaptureStdout();
+  const int rc = Viwid({"calibrate", d + "/cap.viwidrec", "--detect-layout", "--config",
+                        d + "/square.textproto", "--groundtruth", d + "/gt.tum", "--aps-truth",
+                        d + "/aps.csv", "--output", d + "/array.textproto"});
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("does NOT fit"), std::string::npos) << out;
+  EXPECT_NE(out.find("(WIROS_SQUARE)"), std::string::npos) << out;
+  const std::string snippet = ReadFile(d + "/array.textproto");
+  EXPECT_NE(snippet.find("layout: WIROS_SQUARE"), std::string::npos) << snippet;
+
+  // The snippet is a working configuration: detection with it finds nothing to change.
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(Viwid({"calibrate", d + "/cap.viwidrec", "--detect-layout", "--config",
+                   d + "/array.textproto", "--groundtruth", d + "/gt.tum", "--aps-truth",
+                   d + "/aps.csv"}),
+            0);
+  const std::string again = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(again.find("the configured layout fits best"), std::string::npos) << again;
+}
+
+TEST(CalibrateDetectLayout, NeedsKnownBearings) {
+  EXPECT_EQ(Viwid({"calibrate", "x.viwidrec", "--detect-layout"}), 2);
+}
+
+}  // namespace
+}  // namespace viwid::tool
