@@ -58,6 +58,7 @@ add_library(viwid_tool_core STATIC
   src/plots.cc
   src/progress.cc
   src/simulate.cc
+  src/turn_report.cc
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core

@@ -128,6 +128,7 @@ class EstimatorLoop {
     s.last_sensor_time_ns = pipeline_->last_sensor_time_ns();
     s.bearings_emitted = pipeline_->bearings_emitted();
     s.reorder_depth = pipeline_->reorder_depth();
+    s.turn_consistency = pipeline_->TurnCheck();
     rt_->shared.SetEstimator(s);
   }
 

@@ -1,5 +1,6 @@
 #include "viwid/daemon/pipeline.h"
 
+#include <cstdio>
 #include <exception>
 #include <utility>
 
@@ -52,7 +53,8 @@ Pipeline::Pipeline(const PipelineOptions& options, DaemonCounters* counters)
     : options_(options),
       counters_(counters),
       ordering_(options.ordering),
-      buffer_(options.reorder_capacity) {}
+      buffer_(options.reorder_capacity),
+      turn_check_(est::TurnConsistencyOptions{}, options.array.body_T_array.linear()) {}
 
 Pipeline::~Pipeline() = default;
 
@@ -107,6 +109,7 @@ void Pipeline::ProcessOdometry(const v1::Envelope& env, PipelineOutput* out) {
     counters_->rejected.Add(std::string("odometry/") + est::ToString(result));
     return;
   }
+  turn_check_.AddOdometry(sample);
 
   // The reference time moved: drop what is now beyond max_future of it (only
   // possible for items buffered before the first odometry), then release.
@@ -168,6 +171,8 @@ void Pipeline::StartNewEpoch(int64_t t_ns, PipelineOutput* out) {
   for (auto& [t, e] : released_) Feed(e, out);
   estimator_->Reset(/*keep_map=*/true);
   if (frontend_) frontend_->Reset();
+  turn_check_.Reset();  // yaw before the jump is not comparable
+  turn_report_ = {};
 }
 
 void Pipeline::Feed(const v1::Envelope& env, PipelineOutput* out) {
@@ -185,7 +190,34 @@ void Pipeline::Feed(const v1::Envelope& env, PipelineOutput* out) {
 }
 
 void Pipeline::FeedBearing(const v1::Bearing& msg) {
-  CountEstimatorResult(estimator_->AddBearing(ToBearingMeasurement(msg)), false);
+  const est::BearingMeasurement b = ToBearingMeasurement(msg);
+  CheckTurn(b);
+  CountEstimatorResult(estimator_->AddBearing(b), false);
+}
+
+void Pipeline::CheckTurn(const est::BearingMeasurement& b) {
+  turn_check_.AddBearing(b);
+  if (turn_check_.turns_seen() == turns_reported_) return;
+  turns_reported_ = turn_check_.turns_seen();
+  turn_report_ = turn_check_.Report();
+  const est::TurnConsistencyReport& r = turn_report_;
+  const est::TurnVerdict v = r.overall.verdict;
+  if (turn_warning_logged_ || v == est::TurnVerdict::kNotEnoughTurns ||
+      v == est::TurnVerdict::kConsistent) {
+    return;
+  }
+  turn_warning_logged_ = true;
+  std::string per_ap;
+  for (const est::TurnConsistencyFigures& f : r.aps) {
+    char figures[64];
+    std::snprintf(figures, sizeof figures, "(ratio %.2f, %d turns)", f.median_ratio, f.turns);
+    per_ap += " " + f.ap_id + "=" + est::ToString(f.verdict) + figures;
+  }
+  LOG(WARNING) << "array self-check: over " << r.overall.turns << " turns the bearings to fixed APs "
+               << "changed by " << r.overall.median_ratio << " x -(the odometry's yaw change) "
+               << "(1 expected): " << est::ToString(v) << ". Likely cause: "
+               << est::LikelyCause(v) << ". Per AP:" << per_ap
+               << ". Status.turn_consistency keeps the figures; logged once.";
 }
 
 bool Pipeline::EnsureFrontend(int channel) {
@@ -244,7 +276,9 @@ void Pipeline::FeedCsi(const v1::CsiPacket& msg, PipelineOutput* out) {
 void Pipeline::AddFrontendBearing(const csi::Bearing& b, PipelineOutput* out) {
   ++bearings_emitted_;
   if (options_.emit_bearings) out->bearings.push_back(ToProto(b));
-  CountEstimatorResult(estimator_->AddBearing(ToBearingMeasurement(b)), true);
+  const est::BearingMeasurement m = ToBearingMeasurement(b);
+  CheckTurn(m);
+  CountEstimatorResult(estimator_->AddBearing(m), true);
 }
 
 void Pipeline::CountEstimatorResult(est::InputResult r, bool from_csi) {
@@ -274,6 +308,8 @@ void Pipeline::Reset(bool keep_map) {
   ordering_.Reset();
   estimator_->Reset(keep_map);
   if (frontend_) frontend_->Reset();
+  turn_check_.Reset();
+  turn_report_ = {};
 }
 
 std::vector<est::ApEstimate> Pipeline::ApMap() const { return estimator_->ApMap(); }

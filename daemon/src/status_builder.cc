@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "viwid/daemon/translate.h"
 #include "viwid/io/version.h"
 
 namespace viwid::daemon {
@@ -37,6 +38,7 @@ v1::Status BuildStatus(const Runtime& rt) {
   s.set_prior_dimension(e.stats.prior_dimension);
   if (e.has_sensor_time) s.set_last_sensor_time_ns(e.last_sensor_time_ns);
   s.set_bearings_emitted(e.bearings_emitted);
+  ToProto(e.turn_consistency, s.mutable_turn_consistency());
   auto& other = *s.mutable_counters();
   other["estimator/keyframes_marginalized"] = e.stats.keyframes_marginalized;
   other["estimator/bearings_accepted_total"] = e.stats.bearings_accepted;
@@ -67,6 +69,10 @@ std::string StatusLine(const v1::Status& s) {
      << ", APs " << s.num_aps() << " (" << s.num_aps_active() << " active), window "
      << s.window_keyframes() << " keyframes";
   if (!s.checkpoint_error().empty()) os << ", checkpoint error: " << s.checkpoint_error();
+  const std::string& turns = s.turn_consistency().overall().verdict();
+  if (!turns.empty() && turns != "consistent" && turns != "not_enough_turns") {
+    os << ", array self-check: " << turns;
+  }
   return os.str();
 }
 

@@ -258,4 +258,23 @@ bool FromProto(const v1::ApMap& map, size_t max_aps, std::vector<est::ApEstimate
   return true;
 }
 
+namespace {
+void TurnFiguresToProto(const est::TurnConsistencyFigures& f, v1::TurnConsistencyFigures* out) {
+  out->set_ap_id(f.ap_id);
+  out->set_turns(static_cast<uint32_t>(f.turns));
+  out->set_median_ratio(f.median_ratio);
+  out->set_agreeing(f.agreeing);
+  out->set_median_residual_rad(f.median_residual_rad);
+  out->set_verdict(est::ToString(f.verdict));
+}
+}  // namespace
+
+void ToProto(const est::TurnConsistencyReport& report, v1::TurnConsistency* out) {
+  out->Clear();
+  TurnFiguresToProto(report.overall, out->mutable_overall());
+  for (const est::TurnConsistencyFigures& f : report.aps) TurnFiguresToProto(f, out->add_aps());
+  out->set_likely_cause(est::LikelyCause(report.overall.verdict));
+  out->set_ambiguous_bearings_skipped(report.ambiguous_bearings_skipped);
+}
+
 }  // namespace viwid::daemon

@@ -132,6 +132,7 @@ void TurnConsistency::AddBearing(const BearingMeasurement& b) {
   }
   if (from) {
     ap.turns.push_back({WrapTurnAngle(az - from->azimuth_body), yaw - from->yaw});
+    ++turns_seen_;
     while (ap.turns.size() > options_.max_turns_per_ap) ap.turns.pop_front();
     // The next turn starts here: turns do not share bearings.
     ap.recent.clear();
@@ -140,7 +141,8 @@ void TurnConsistency::AddBearing(const BearingMeasurement& b) {
   while (ap.recent.size() > kMaxRecentPerAp) ap.recent.pop_front();
 }
 
-TurnConsistencyFigures TurnConsistency::Figures(const std::vector<Turn>& turns) const {
+TurnConsistencyFigures TurnConsistency::Figures(const std::vector<Turn>& turns,
+                                                int min_turns) const {
   TurnConsistencyFigures f;
   f.turns = static_cast<int>(turns.size());
   if (turns.empty()) return f;
@@ -158,7 +160,7 @@ TurnConsistencyFigures TurnConsistency::Figures(const std::vector<Turn>& turns) 
   f.median_ratio = MedianOf(ratios);
   f.median_residual_rad = MedianOf(residuals);
   f.agreeing = agree / n;
-  if (f.turns < options_.min_turns) return f;
+  if (f.turns < min_turns) return f;
   if (std::abs(f.median_ratio - 1.0) <= 0.25 && f.agreeing >= options_.min_agreeing) {
     f.verdict = TurnVerdict::kConsistent;
   } else if (std::abs(f.median_ratio + 1.0) <= 0.25 && mirror / n >= options_.min_agreeing) {
@@ -179,11 +181,11 @@ TurnConsistencyReport TurnConsistency::Report() const {
     std::vector<Turn> turns(ap.turns.begin(), ap.turns.end());
     all.insert(all.end(), turns.begin(), turns.end());
     if (turns.empty()) continue;
-    TurnConsistencyFigures f = Figures(turns);
+    TurnConsistencyFigures f = Figures(turns, options_.min_turns);
     f.ap_id = id;
     r.aps.push_back(std::move(f));
   }
-  r.overall = Figures(all);
+  r.overall = Figures(all, options_.min_turns_overall);
   return r;
 }
 

@@ -49,6 +49,12 @@ target_link_libraries(viwid_daemon_sim_feed PUBLIC viwid_sim viwid_channel_sim v
                       PRIVATE viwid_warnings)
 target_include_directories(viwid_daemon_sim_feed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+add_executable(daemon_turn_consistency_pipeline_test turn_consistency_pipeline_test.cc)
+target_link_libraries(daemon_turn_consistency_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim_feed
+                      viwid_io GTest::gtest_main viwid_warnings)
+gtest_discover_tests(daemon_turn_consistency_pipeline_test DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS daemon)
+
 add_executable(daemon_pipeline_test pipeline_test.cc)
 target_link_libraries(daemon_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim_feed
                       viwid_daemon_test_harness viwid_io GTest::gtest_main viwid_warnings)

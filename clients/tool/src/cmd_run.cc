@@ -11,6 +11,7 @@
 #include "viwid/tool/logging.h"
 #include "viwid/tool/offline_run.h"
 #include "viwid/tool/progress.h"
+#include "viwid/tool/turn_report.h"
 
 namespace viwid::tool {
 namespace {
@@ -61,6 +62,7 @@ int CmdRun(int argc, char** argv) {
   for (const auto& [k, v] : r.rejected) {
     std::printf("  rejected %s: %llu\n", k.c_str(), static_cast<unsigned long long>(v));
   }
+  std::fputs(FormatTurnConsistency(r.turn_consistency).c_str(), stdout);
   // The estimator's and Ceres' warnings (e.g. a rank-deficient Jacobian when
   // a covariance is not observable yet), counted instead of interleaved above.
   std::fputs(ReportLibraryLogs().c_str(), stdout);

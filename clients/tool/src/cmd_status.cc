@@ -13,6 +13,7 @@
 #include "viwid/tool/commands.h"
 #include "viwid/tool/daemon_options.h"
 #include "viwid/tool/tum.h"
+#include "viwid/tool/turn_report.h"
 
 namespace viwid::tool {
 namespace {
@@ -71,6 +72,7 @@ std::string Summary(const v1::Status& s) {
     std::snprintf(buf, sizeof(buf), "peak RSS: %.1f MB\n", s.peak_rss_bytes() / 1048576.0);
     out << buf;
   }
+  out << FormatTurnConsistency(s.turn_consistency());
   out << "counters: " << Join(s.counters()) << "\n";
   return out.str();
 }

@@ -91,6 +91,7 @@ OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig
   r.solves = pipeline->Stats().solves;
   r.bearings_gated = pipeline->Stats().bearings_gated;
   r.rejected = counters.rejected.Snapshot();
+  daemon::ToProto(pipeline->TurnCheck(), &r.turn_consistency);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

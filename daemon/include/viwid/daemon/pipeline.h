@@ -27,6 +27,7 @@
 #include "viwid/daemon/reorder_buffer.h"
 #include "viwid/daemon/time_ordering.h"
 #include "viwid/estimator/estimator.h"
+#include "viwid/estimator/turn_consistency.h"
 #include "viwid/v1/envelope.pb.h"
 
 namespace viwid::daemon {
@@ -82,6 +83,16 @@ class Pipeline {
   bool has_sensor_time() const { return ordering_.has_odometry(); }
   int64_t last_sensor_time_ns() const { return ordering_.newest_odometry_ns(); }
   uint64_t bearings_emitted() const { return bearings_emitted_; }
+  // The turn self-check over every bearing (producers' and the frontend's)
+  // and the odometry; a warning is logged once when it finds the array
+  // configuration wrong.
+  // Recomputed only when a new turn came in (the daemon copies it into every
+  // status snapshot).
+  est::TurnConsistencyReport TurnCheck() const {
+    est::TurnConsistencyReport r = turn_report_;
+    r.ambiguous_bearings_skipped = turn_check_.ambiguous_bearings_skipped();
+    return r;
+  }
   const PipelineOptions& options() const { return options_; }
 
  private:
@@ -96,6 +107,7 @@ class Pipeline {
   bool EnsureFrontend(int channel);
   void StartNewEpoch(int64_t t_ns, PipelineOutput* out);
   void CountEstimatorResult(est::InputResult r, bool from_csi);
+  void CheckTurn(const est::BearingMeasurement& b);
 
   PipelineOptions options_;
   DaemonCounters* counters_;
@@ -105,6 +117,10 @@ class Pipeline {
   std::optional<csi::Frontend> frontend_;  // built at the first CSI packet
   bool frontend_failed_ = false;           // geometry could not be built: CSI rejected
   uint64_t bearings_emitted_ = 0;
+  est::TurnConsistency turn_check_;
+  est::TurnConsistencyReport turn_report_;
+  uint64_t turns_reported_ = 0;  // turn_check_.turns_seen() when turn_report_ was made
+  bool turn_warning_logged_ = false;
   PoseSink pose_sink_;
   std::vector<std::pair<int64_t, v1::Envelope>> released_;  // scratch
 };

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "viwid/estimator/estimator.h"
+#include "viwid/estimator/turn_consistency.h"
 #include "viwid/v1/estimates.pb.h"
 #include "viwid/v1/status.pb.h"
 
@@ -42,6 +43,7 @@ struct EstimatorSnapshot {
   int64_t last_sensor_time_ns = 0;
   uint64_t bearings_emitted = 0;
   uint64_t reorder_depth = 0;
+  est::TurnConsistencyReport turn_consistency;
 };
 
 struct PersistenceHealth {

@@ -7,10 +7,12 @@
 #include <vector>
 
 #include "viwid/csi/types.h"
+#include "viwid/estimator/turn_consistency.h"
 #include "viwid/estimator/types.h"
 #include "viwid/v1/estimates.pb.h"
 #include "viwid/v1/geometry.pb.h"
 #include "viwid/v1/sensors.pb.h"
+#include "viwid/v1/status.pb.h"
 
 namespace viwid::daemon {
 
@@ -41,5 +43,8 @@ v1::PoseEstimate ToProto(const est::PoseOutput& out, const v1::Pose& odometry_po
 void ToProto(const std::vector<est::ApEstimate>& aps, int64_t timestamp_ns, v1::ApMap* map);
 bool FromProto(const v1::ApMap& map, size_t max_aps, std::vector<est::ApEstimate>* aps,
                std::string* error);
+
+// The turn self-check's report as Status carries it.
+void ToProto(const est::TurnConsistencyReport& report, v1::TurnConsistency* out);
 
 }  // namespace viwid::daemon

@@ -44,6 +44,7 @@ struct TurnConsistencyOptions {
   double max_turn_s = 4.0;           // within this time
   double max_translation_m = 0.5;    // while moving at most this far
   int min_turns = 8;                 // turns of an AP before it gets a verdict
+  int min_turns_overall = 24;        // turns of all APs before the overall verdict
   size_t max_turns_per_ap = 200;     // newest turns kept per AP
   size_t max_aps = 256;              // APs followed (the longest silent one leaves)
   // A turn agrees when |bearing change + yaw change| is within this fraction
@@ -92,6 +93,9 @@ class TurnConsistency {
   void AddBearing(const BearingMeasurement& bearing);
 
   TurnConsistencyReport Report() const;
+  // Turns compared since construction (a cheap "is a new report due?" test).
+  uint64_t turns_seen() const { return turns_seen_; }
+  uint64_t ambiguous_bearings_skipped() const { return ambiguous_skipped_; }
   void Reset();
 
  private:
@@ -117,13 +121,14 @@ class TurnConsistency {
   };
 
   bool StateAt(int64_t t_ns, double* yaw, Eigen::Vector2d* xy) const;
-  TurnConsistencyFigures Figures(const std::vector<Turn>& turns) const;
+  TurnConsistencyFigures Figures(const std::vector<Turn>& turns, int min_turns) const;
 
   TurnConsistencyOptions options_;
   Eigen::Matrix3d body_R_array_;
   std::deque<OdomPoint> odometry_;
   std::map<std::string, ApTrack> aps_;
   uint64_t ambiguous_skipped_ = 0;
+  uint64_t turns_seen_ = 0;
 };
 
 }  // namespace viwid::est

@@ -12,6 +12,7 @@
 #include "viwid/tool/tum.h"
 #include "viwid/v1/config.pb.h"
 #include "viwid/v1/estimates.pb.h"
+#include "viwid/v1/status.pb.h"
 
 namespace viwid::tool {
 
@@ -28,6 +29,7 @@ struct OfflineRunResult {
   // Damage that ended the recording early ("" if it was read to its end);
   // everything above covers the messages before it, as replay would send.
   std::string recording_error;
+  v1::TurnConsistency turn_consistency;  // the array self-check at the end
 };
 
 // Runs `recording` with `config` (the daemon's configuration). `map_file`, if
