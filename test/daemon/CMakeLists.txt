@@ -61,7 +61,7 @@ target_link_libraries(daemon_pipeline_test PRIVATE viwid_daemon viwid_daemon_sim
 gtest_discover_tests(daemon_pipeline_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS daemon)
 
 # Process tests that also need the simulated feed or the in-process pipeline.
-foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test)
+foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test daemon_turn_check_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE viwid_daemon viwid_daemon_sim_feed viwid_daemon_test_harness
                         viwid_io GTest::gtest_main viwid_warnings)
@@ -73,7 +73,8 @@ foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_dependencies(viwid_daemon_tests daemon_${t})
 endforeach()
 add_dependencies(viwid_daemon_tests viwidd ${VIWID_DAEMON_PROCESS_TESTS} daemon_pipeline_test
-                 daemon_end_to_end_test daemon_persistence_test daemon_load_test)
+                 daemon_end_to_end_test daemon_persistence_test daemon_load_test
+                 daemon_turn_check_test daemon_turn_consistency_pipeline_test)
 
 # Fault injection against the real viwidd (docs/daemon.md, "Faults").
 add_library(viwid_daemon_fault_helpers STATIC fault_helpers.cc)
