@@ -39,7 +39,7 @@ class TruthIndex {
   std::map<std::string, std::vector<std::pair<int64_t, double>>> by_tx_;
 };
 
-void Score(const ArrayGeometry& geometry, const std::vector<CalibrationSample>& samples,
+void ScoreCandidate(const ArrayGeometry& geometry, const std::vector<CalibrationSample>& samples,
            const FrontendOptions& options, const std::optional<Calibration>& calibration,
            const TruthIndex& truth, LayoutCandidate* c) {
   Frontend f(options, geometry, calibration);
@@ -119,7 +119,7 @@ LayoutDetection DetectLayout(const ArrayGeometry& configured,
       std::optional<ArrayGeometry> g = ArrayGeometry::Custom(c.positions);
       if (!g) continue;  // cannot happen for a valid configured geometry
       g->set_body_T_array(configured.body_T_array());
-      Score(*g, samples, options, calibration, truth, &c);
+      ScoreCandidate(*g, samples, options, calibration, truth, &c);
       if (c.identity()) d.configured = c;
       d.ranked.push_back(std::move(c));
     } while (std::next_permutation(order.begin(), order.end()));

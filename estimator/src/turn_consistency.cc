@@ -49,7 +49,8 @@ const char* LikelyCause(TurnVerdict v) {
              "array.mount_roll_rad, or the CSI's phase sign is flipped (conjugated CSI)";
     case TurnVerdict::kWrongAmount:
       return "bearings turn the right way by the wrong angle: the array's spacing or size "
-             "in the configuration does not match the hardware";
+             "in the configuration does not match the hardware, or its antenna order is "
+             "wrong (run `viwid calibrate --detect-layout`)";
     case TurnVerdict::kInconsistent:
       return "bearings do not follow the robot's turns: the antenna order of array.layout "
              "does not match the CSI's rows (run `viwid calibrate --detect-layout` on a "
@@ -147,25 +148,27 @@ TurnConsistencyFigures TurnConsistency::Figures(const std::vector<Turn>& turns,
   f.turns = static_cast<int>(turns.size());
   if (turns.empty()) return f;
   std::vector<double> ratios, residuals;
-  int agree = 0, mirror = 0;
+  int agree = 0;
   for (const Turn& t : turns) {
     ratios.push_back(t.bearing_change / -t.yaw_change);
     const double residual = std::abs(WrapTurnAngle(t.bearing_change + t.yaw_change));
     residuals.push_back(residual);
-    const double tolerance = options_.agree_fraction_of_turn * std::abs(t.yaw_change);
-    if (residual <= tolerance) ++agree;
-    if (std::abs(WrapTurnAngle(t.bearing_change - t.yaw_change)) <= tolerance) ++mirror;
+    if (residual <= options_.agree_fraction_of_turn * std::abs(t.yaw_change)) ++agree;
   }
-  const double n = static_cast<double>(turns.size());
   f.median_ratio = MedianOf(ratios);
   f.median_residual_rad = MedianOf(residuals);
-  f.agreeing = agree / n;
+  f.agreeing = agree / static_cast<double>(turns.size());
   if (f.turns < min_turns) return f;
-  if (std::abs(f.median_ratio - 1.0) <= 0.25 && f.agreeing >= options_.min_agreeing) {
+  // The verdict rests on the median ratio alone: real bearings are noisy
+  // (DESIGN §6: median 7-8 deg, a heavy tail), so many single turns
+  // disagree even on a right array, but their median ratio stays near 1; a
+  // scrambled order gives a ratio near 0, a mirror near -1.
+  const double tol = options_.ratio_tolerance;
+  if (std::abs(f.median_ratio - 1.0) <= tol) {
     f.verdict = TurnVerdict::kConsistent;
-  } else if (std::abs(f.median_ratio + 1.0) <= 0.25 && mirror / n >= options_.min_agreeing) {
+  } else if (std::abs(f.median_ratio + 1.0) <= tol) {
     f.verdict = TurnVerdict::kMovesWithYaw;
-  } else if (f.median_ratio >= 0.3 && std::abs(f.median_ratio - 1.0) > 0.25) {
+  } else if (f.median_ratio >= 0.3) {
     f.verdict = TurnVerdict::kWrongAmount;
   } else {
     f.verdict = TurnVerdict::kInconsistent;

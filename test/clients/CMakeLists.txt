@@ -5,7 +5,7 @@ set(VIWID_CLIENT_TESTS
   ap_map_io_test.cc
   client_lib_test.cc
   bearings_csv_test.cc
-  calibrate_test.cc
+  array_check_test.cc
   eval_test.cc
   cli_test.cc
   import_test.cc

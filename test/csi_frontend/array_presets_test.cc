@@ -39,7 +39,7 @@ std::vector<double> CaptureErrorsDeg(const ArrayGeometry& configured,
   return errors;
 }
 
-double Median(std::vector<double> v) {
+double MedianDeg(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 180.0 : v[v.size() / 2];
 }
@@ -80,7 +80,7 @@ TEST(ArrayPresets, WirosOrderCsiWithinThreeDegreesMedianWithThePreset) {
   const std::vector<double> preset = CaptureErrorsDeg(WirosSquare19mm(), capture);
   const std::vector<double> wrong = CaptureErrorsDeg(ArrayGeometry::Square19mm(), capture);
   ASSERT_GE(preset.size(), 150u);  // ~10 bearings/s over 20 s
-  const double preset_median = Median(preset), wrong_median = Median(wrong);
+  const double preset_median = MedianDeg(preset), wrong_median = MedianDeg(wrong);
   std::printf("WiROS-order CSI: preset median %.2f deg, SQUARE_19MM median %.1f deg (%zu bearings)\n",
               preset_median, wrong_median, preset.size());
   EXPECT_LE(preset_median, 3.0);

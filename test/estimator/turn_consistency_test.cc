@@ -26,6 +26,7 @@ struct Drive {
   double turn_period_s = 8.0;
   double speed_mps = 0.05;          // creeping: turns are nearly on the spot
   double noise_rad = 0.05;          // ~3 deg bearing noise
+  double outlier_share = 0.0;       // bearings replaced by a uniformly random direction
   bool ambiguous = false;
 };
 
@@ -37,6 +38,8 @@ TurnConsistencyReport RunDrive(const Drive& d, const std::function<double(double
   TurnConsistency check({}, body_R_array);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, d.noise_rad);
+  std::uniform_real_distribution<double> uniform(-kPi, kPi);
+  std::bernoulli_distribution outlier(d.outlier_share);
   const Eigen::Vector2d aps[] = {{6.0, 1.0}, {-4.0, 5.0}, {2.0, -7.0}};
   const char* ids[] = {"a", "b", "c"};
   for (int i = 0; i <= static_cast<int>(d.duration_s * 100); ++i) {
@@ -59,6 +62,7 @@ TurnConsistencyReport RunDrive(const Drive& d, const std::function<double(double
       b.t_ns = t_ns - 5'000'000;
       b.ap_id = ids[a];
       b.azimuth_rad = Wrap(spoil(truth) + noise(rng));
+      if (outlier(rng)) b.azimuth_rad = uniform(rng);
       b.front_back_ambiguous = d.ambiguous;
       check.AddBearing(b);
     }
@@ -73,6 +77,20 @@ TEST(TurnConsistency, CorrectArrayIsConsistentPerApAndOverall) {
   EXPECT_GE(r.overall.turns, 50);
   ASSERT_EQ(r.aps.size(), 3u);
   for (const auto& ap : r.aps) EXPECT_EQ(ap.verdict, TurnVerdict::kConsistent) << ap.ap_id;
+}
+
+TEST(TurnConsistency, NoisyBearingsOfARightArrayAreStillConsistent) {
+  // Worse than DESIGN §6's real-data figures (median 7-8 deg, p90 32-42 deg):
+  // 11 deg Gaussian noise and a quarter of the bearings pointing anywhere.
+  // Most single turns disagree; the median ratio does not.
+  Drive d;
+  d.noise_rad = 0.2;
+  d.outlier_share = 0.25;
+  const TurnConsistencyReport r = RunDrive(d, [](double a) { return a; });
+  EXPECT_EQ(r.overall.verdict, TurnVerdict::kConsistent);
+  EXPECT_LT(r.overall.agreeing, 0.6);
+  // The same noise on a mirrored array is still caught.
+  EXPECT_EQ(RunDrive(d, [](double a) { return -a; }).overall.verdict, TurnVerdict::kMovesWithYaw);
 }
 
 TEST(TurnConsistency, MirroredArrayMovesWithTheYaw) {

@@ -53,7 +53,7 @@ std::optional<v1::ArrayConfig::Layout> PresetWithPositions(const std::vector<Eig
   return std::nullopt;
 }
 
-std::string Describe(const csi::LayoutCandidate& c) {
+std::string DescribeCandidate(const csi::LayoutCandidate& c) {
   std::ostringstream o;
   o << "order";
   for (int i : c.order) o << ' ' << i;
@@ -102,12 +102,12 @@ int ReportLayout(const csi::LayoutDetection& d, const v1::ArrayConfig& configure
   std::printf("layout detection: %d packets with a known bearing, %zu distinct antenna orders\n",
               d.packets, d.ranked.size());
   std::printf("  configured  %-40s median %6.1f deg, p90 %6.1f deg (%d bearings)\n",
-              Describe(d.configured).c_str(), Degrees(d.configured.median_error_rad),
+              DescribeCandidate(d.configured).c_str(), Degrees(d.configured.median_error_rad),
               Degrees(d.configured.p90_error_rad), d.configured.bearings);
   for (size_t i = 0; i < std::min<size_t>(5, d.ranked.size()); ++i) {
     const csi::LayoutCandidate& c = d.ranked[i];
     std::printf("  %-10s  %-40s median %6.1f deg, p90 %6.1f deg\n", i == 0 ? "best" : "",
-                Describe(c).c_str(), Degrees(c.median_error_rad), Degrees(c.p90_error_rad));
+                DescribeCandidate(c).c_str(), Degrees(c.median_error_rad), Degrees(c.p90_error_rad));
   }
   if (best.identity()) {
     std::printf("the configured layout fits best; nothing to change\n");

@@ -47,10 +47,12 @@ struct TurnConsistencyOptions {
   int min_turns_overall = 24;        // turns of all APs before the overall verdict
   size_t max_turns_per_ap = 200;     // newest turns kept per AP
   size_t max_aps = 256;              // APs followed (the longest silent one leaves)
-  // A turn agrees when |bearing change + yaw change| is within this fraction
-  // of the yaw change (30% of a 30-deg turn = 9 deg, about PCAB's median error).
+  // Verdicts from the median of (bearing change / -yaw change) over the
+  // turns: within this of 1 consistent, of -1 moves with the yaw.
+  double ratio_tolerance = 0.25;
+  // Reported only (TurnConsistencyFigures::agreeing): a turn agrees when
+  // |bearing change + yaw change| is within this fraction of the yaw change.
   double agree_fraction_of_turn = 0.3;
-  double min_agreeing = 0.5;         // share of agreeing turns for "consistent"
 };
 
 enum class TurnVerdict {

@@ -1,7 +1,9 @@
-// `viwid calibrate --detect-layout` on a capture whose CSI rows are in another
-// antenna order than the configuration says (WiROS's square order, configured
-// as the default SQUARE_19MM): the tool names the right order beside the
-// configured one's error and writes an array block that works.
+// Checking the array configuration with the tool. `viwid calibrate
+// --detect-layout` on a capture whose CSI rows are in another antenna order
+// than the configuration says (WiROS's square order, configured as the
+// default SQUARE_19MM): the tool names the right order beside the configured
+// one's error and writes an array block that works. `viwid run`'s summary
+// shows the turn self-check, for a right and a permuted layout.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,7 +22,7 @@ namespace {
 
 using testing::Viwid;
 
-std::string ReadFile(const std::string& path) {
+std::string SnippetText(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;
   s << f.rdbuf();
@@ -69,7 +71,7 @@ TEST(CalibrateDetectLayout, FindsTheWirosOrderOfAPermutedCaptureAndWritesTheSnip
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("does NOT fit"), std::string::npos) << out;
   EXPECT_NE(out.find("(WIROS_SQUARE)"), std::string::npos) << out;
-  const std::string snippet = ReadFile(d + "/array.textproto");
+  const std::string snippet = SnippetText(d + "/array.textproto");
   EXPECT_NE(snippet.find("layout: WIROS_SQUARE"), std::string::npos) << snippet;
 
   // The snippet is a working configuration: detection with it finds nothing to change.
@@ -80,6 +82,34 @@ TEST(CalibrateDetectLayout, FindsTheWirosOrderOfAPermutedCaptureAndWritesTheSnip
             0);
   const std::string again = ::testing::internal::GetCapturedStdout();
   EXPECT_NE(again.find("the configured layout fits best"), std::string::npos) << again;
+}
+
+// `viwid run R --config C` on a simulated run with raw CSI of the 19 mm square:
+// its summary's self-check line.
+std::string RunSummary(const std::string& dir, const std::string& layout) {
+  std::ofstream(dir + "/" + layout + ".textproto") << "array { layout: " << layout << " }\n";
+  ::testing::internal::CaptureStdout();
+  const int rc = Viwid({"run", dir + "/sim.viwidrec", "--config", dir + "/" + layout + ".textproto",
+                        "--output", dir + "/est.tum"});
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(rc, 0) << out;
+  return out;
+}
+
+TEST(RunSelfCheck, TheSummaryTellsTheRightLayoutFromAPermutedOne) {
+  const std::string d = ::testing::TempDir() + "/run_self_check";
+  ASSERT_EQ(std::system(("rm -rf " + d + " && mkdir -p " + d).c_str()), 0);
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(Viwid({"simulate", "--output", d + "/sim.viwidrec", "--duration", "300", "--csi",
+                   "--csi-bandwidth", "20"}),
+            0);
+  ::testing::internal::GetCapturedStdout();
+  const std::string right = RunSummary(d, "SQUARE_19MM");
+  EXPECT_NE(right.find("array self-check: consistent"), std::string::npos) << right;
+  EXPECT_EQ(right.find("likely cause"), std::string::npos) << right;
+  const std::string permuted = RunSummary(d, "WIROS_SQUARE");
+  EXPECT_NE(permuted.find("array self-check: inconsistent"), std::string::npos) << permuted;
+  EXPECT_NE(permuted.find("likely cause: bearings do not follow"), std::string::npos) << permuted;
 }
 
 TEST(CalibrateDetectLayout, NeedsKnownBearings) {
