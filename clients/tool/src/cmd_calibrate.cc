@@ -6,13 +6,14 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <google/protobuf/text_format.h>
 
+#include "viwid/csi/array_presets.h"
 #include "viwid/csi/calibration.h"
 #include "viwid/csi/calibration_estimate.h"
-#include "viwid/csi/array_presets.h"
 #include "viwid/csi/layout_detect.h"
 #include "viwid/daemon/pipeline_options.h"
 #include "viwid/daemon/translate.h"

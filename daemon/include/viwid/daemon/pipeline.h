@@ -84,10 +84,9 @@ class Pipeline {
   int64_t last_sensor_time_ns() const { return ordering_.newest_odometry_ns(); }
   uint64_t bearings_emitted() const { return bearings_emitted_; }
   // The turn self-check over every bearing (producers' and the frontend's)
-  // and the odometry; a warning is logged once when it finds the array
-  // configuration wrong.
-  // Recomputed only when a new turn came in (the daemon copies it into every
-  // status snapshot).
+  // and the accepted odometry; a warning is logged once when it finds the
+  // array configuration wrong. The report is recomputed only when a new turn
+  // came in (the daemon copies it into every status snapshot).
   est::TurnConsistencyReport TurnCheck() const {
     est::TurnConsistencyReport r = turn_report_;
     r.ambiguous_bearings_skipped = turn_check_.ambiguous_bearings_skipped();
