@@ -8,6 +8,15 @@ namespace {
 
 constexpr double kTurnPi = 3.14159265358979323846;
 constexpr size_t kMaxRecentPerAp = 512;  // ~50 s of bearings at 10 Hz: never reached in 4 s
+// Odometry kept: 10 s at 800 Hz. A cap besides the time horizon, so a
+// stream of samples nanoseconds apart cannot grow the history without bound.
+constexpr size_t kMaxOdometryPoints = 8192;
+
+// t1 - t0 in seconds without integer overflow (the core does not rely on the
+// daemon's timestamp checks).
+double SecondsBetween(int64_t t0, int64_t t1) {
+  return (static_cast<double>(t1) - static_cast<double>(t0)) * 1e-9;
+}
 
 double WrapTurnAngle(double a) {
   double r = std::remainder(a, 2.0 * kTurnPi);
@@ -73,8 +82,11 @@ void TurnConsistency::AddOdometry(const OdometrySample& s) {
   odometry_.push_back({s.t_ns, yaw, s.odom_T_body.translation().head<2>()});
   // Bearings arrive up to the reorder lateness after their odometry, and each
   // is compared with bearings up to max_turn_s older: twice that is enough.
-  const auto keep_ns = static_cast<int64_t>(2e9 * options_.max_turn_s) + 2'000'000'000;
-  while (odometry_.size() > 2 && odometry_.front().t_ns < s.t_ns - keep_ns) odometry_.pop_front();
+  const double keep_s = 2.0 * options_.max_turn_s + 2.0;
+  while (odometry_.size() > 2 && (SecondsBetween(odometry_.front().t_ns, s.t_ns) > keep_s ||
+                                  odometry_.size() > kMaxOdometryPoints)) {
+    odometry_.pop_front();
+  }
 }
 
 bool TurnConsistency::StateAt(int64_t t, double* yaw, Eigen::Vector2d* xy) const {
@@ -87,7 +99,7 @@ bool TurnConsistency::StateAt(int64_t t, double* yaw, Eigen::Vector2d* xy) const
     return true;
   }
   const OdomPoint& a = *(hi - 1);
-  const double f = static_cast<double>(t - a.t_ns) / static_cast<double>(hi->t_ns - a.t_ns);
+  const double f = SecondsBetween(a.t_ns, t) / SecondsBetween(a.t_ns, hi->t_ns);
   *yaw = a.yaw + f * (hi->yaw - a.yaw);
   *xy = a.xy + f * (hi->xy - a.xy);
   return true;
@@ -118,9 +130,9 @@ void TurnConsistency::AddBearing(const BearingMeasurement& b) {
   }
   ApTrack& ap = it->second;
   ap.last_t_ns = b.t_ns;
-  const auto window_ns = static_cast<int64_t>(1e9 * options_.max_turn_s);
   while (!ap.recent.empty() &&
-         (ap.recent.front().t_ns < b.t_ns - window_ns || ap.recent.front().t_ns > b.t_ns)) {
+         (SecondsBetween(ap.recent.front().t_ns, b.t_ns) > options_.max_turn_s ||
+          ap.recent.front().t_ns > b.t_ns)) {
     ap.recent.pop_front();
   }
   // The largest usable turn since an earlier bearing of this AP.

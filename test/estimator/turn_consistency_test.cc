@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 
 namespace viwid::est {
@@ -166,6 +167,35 @@ TEST(TurnConsistency, MemoryStaysBoundedWithManyAps) {
     check.AddBearing(b);
   }
   EXPECT_LE(check.Report().aps.size(), 16u);
+}
+
+TEST(TurnConsistency, ExtremeTimesAndAFloodOfOdometryAreHarmless) {
+  TurnConsistency check;
+  for (int64_t t : {std::numeric_limits<int64_t>::min(), int64_t{0},
+                    std::numeric_limits<int64_t>::max()}) {
+    OdometrySample s;
+    s.t_ns = t;
+    check.AddOdometry(s);
+    BearingMeasurement b;
+    b.t_ns = t;
+    b.ap_id = "x";
+    check.AddBearing(b);
+  }
+  // Samples 1 ns apart: the history is capped by count, not only by time.
+  TurnConsistency flood;
+  for (int64_t i = 0; i < 100000; ++i) {
+    OdometrySample s;
+    s.t_ns = i;
+    s.odom_T_body.linear() =
+        Eigen::AngleAxisd(1e-4 * static_cast<double>(i), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    flood.AddOdometry(s);
+  }
+  BearingMeasurement b;
+  b.t_ns = 99999;
+  b.ap_id = "y";
+  flood.AddBearing(b);
+  EXPECT_EQ(flood.Report().overall.turns, 0);
+  EXPECT_LE(flood.odometry_history(), 8192u + 1);
 }
 
 }  // namespace

@@ -98,6 +98,7 @@ class TurnConsistency {
   // Turns compared since construction (a cheap "is a new report due?" test).
   uint64_t turns_seen() const { return turns_seen_; }
   uint64_t ambiguous_bearings_skipped() const { return ambiguous_skipped_; }
+  size_t odometry_history() const { return odometry_.size(); }  // bounded (tests)
   void Reset();
 
  private:
