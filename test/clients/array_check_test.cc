@@ -13,6 +13,7 @@
 #include "rotating_capture.h"
 #include "tool_runner.h"
 #include "viwid/csi/array_presets.h"
+#include "viwid/io/config.h"
 #include "viwid/io/recording.h"
 #include "viwid/tool/convert.h"
 #include "viwid/tool/tum.h"
@@ -71,6 +72,7 @@ TEST(CalibrateDetectLayout, FindsTheWirosOrderOfAPermutedCaptureAndWritesTheSnip
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("does NOT fit"), std::string::npos) << out;
   EXPECT_NE(out.find("(WIROS_SQUARE)"), std::string::npos) << out;
+  EXPECT_EQ(out.find("does not tell them apart"), std::string::npos) << out;
   const std::string snippet = SnippetText(d + "/array.textproto");
   EXPECT_NE(snippet.find("layout: WIROS_SQUARE"), std::string::npos) << snippet;
 
@@ -110,6 +112,34 @@ TEST(RunSelfCheck, TheSummaryTellsTheRightLayoutFromAPermutedOne) {
   const std::string permuted = RunSummary(d, "WIROS_SQUARE");
   EXPECT_NE(permuted.find("array self-check: inconsistent"), std::string::npos) << permuted;
   EXPECT_NE(permuted.find("likely cause: bearings do not follow"), std::string::npos) << permuted;
+}
+
+TEST(CalibrateDetectLayout, ACaptureFromOneDirectionIsReportedAsNotTellingOrdersApart) {
+  // A static capture: one true bearing (30 deg) for every packet.
+  const std::string d = ::testing::TempDir() + "/detect_layout_static";
+  ASSERT_EQ(std::system(("rm -rf " + d + " && mkdir -p " + d).c_str()), 0);
+  const auto capture = csi::testing::RotatingCapture(csi::WirosSquare19mm(), 300, 12, 0.0);
+  io::RecordingWriter w;
+  std::string error;
+  ASSERT_TRUE(w.Open(d + "/static.viwidrec", v1::RecordingHeader(), &error)) << error;
+  for (const csi::CalibrationSample& s : capture) {
+    csi::CsiPacket packet = s.packet;
+    packet.rssi_dbm = -50.0;
+    v1::Envelope e;
+    *e.mutable_csi() = CsiToProto(packet);
+    ASSERT_TRUE(w.Append(e, &error)) << error;
+  }
+  ASSERT_TRUE(w.Close(&error)) << error;
+  ::testing::internal::CaptureStdout();
+  const int rc = Viwid({"calibrate", d + "/static.viwidrec", "--detect-layout", "--bearing-rad", "0",
+                        "--output", d + "/array.textproto"});
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("does not tell them apart"), std::string::npos) << out;
+  // Whatever it picked, the snippet is a configuration the daemon takes.
+  v1::DaemonConfig config;
+  ASSERT_TRUE(io::LoadDaemonConfig(d + "/array.textproto", &config, &error)) << error;
+  EXPECT_TRUE(io::CheckDaemonConfig(config, &error)) << error;
 }
 
 TEST(CalibrateDetectLayout, NeedsKnownBearings) {

@@ -1,6 +1,7 @@
 // viwid calibrate R --output CAL [--config C] (--groundtruth GT.tum --aps-truth T.csv |
 // --bearing-rad A)
 // viwid calibrate R --detect-layout [--output SNIPPET] ...: which antenna order matches the CSI.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -91,6 +92,7 @@ std::string ArraySnippet(const v1::ArrayConfig& configured, const csi::LayoutCan
   std::string body;
   google::protobuf::TextFormat::Printer printer;
   printer.SetInitialIndentLevel(1);
+  printer.SetUseShortRepeatedPrimitives(true);  // antenna_xy: [x0, y0, ...]
   printer.PrintToString(a, &body);
   return "array {\n" + body + "}\n";
 }
@@ -109,6 +111,18 @@ int ReportLayout(const csi::LayoutDetection& d, const v1::ArrayConfig& configure
     const csi::LayoutCandidate& c = d.ranked[i];
     std::printf("  %-10s  %-40s median %6.1f deg, p90 %6.1f deg\n", i == 0 ? "best" : "",
                 DescribeCandidate(c).c_str(), Degrees(c.median_error_rad), Degrees(c.p90_error_rad));
+  }
+  // A capture from too few directions fits several orders (one bearing
+  // cannot tell a square's orders apart): say so rather than pick one.
+  const double close_rad = best.median_error_rad + 2.0 * M_PI / 180.0;
+  const auto close = std::count_if(d.ranked.begin(), d.ranked.end(), [&](const auto& c) {
+    return c.median_error_rad <= close_rad;
+  });
+  if (close > 1) {
+    std::printf(
+        "WARNING: %ld orders fit within 2 deg of the best: this capture does not tell them "
+        "apart; record bearings from more directions (turn the robot) and run again\n",
+        static_cast<long>(close));
   }
   if (best.identity()) {
     std::printf("the configured layout fits best; nothing to change\n");
