@@ -68,13 +68,15 @@ foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test daemon
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS daemon)
 endforeach()
 
+# (daemon_turn_consistency_pipeline_test is single-threaded and ~40 s under
+# TSan's slowdown: it runs in the normal and ASan suites only.)
 add_custom_target(viwid_daemon_tests)
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_dependencies(viwid_daemon_tests daemon_${t})
 endforeach()
 add_dependencies(viwid_daemon_tests viwidd ${VIWID_DAEMON_PROCESS_TESTS} daemon_pipeline_test
                  daemon_end_to_end_test daemon_persistence_test daemon_load_test
-                 daemon_turn_check_test daemon_turn_consistency_pipeline_test)
+                 daemon_turn_check_test)
 
 # Fault injection against the real viwidd (docs/daemon.md, "Faults").
 add_library(viwid_daemon_fault_helpers STATIC fault_helpers.cc)
