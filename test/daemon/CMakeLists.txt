@@ -68,8 +68,8 @@ foreach(t daemon_end_to_end_test daemon_persistence_test daemon_load_test daemon
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS daemon)
 endforeach()
 
-# (daemon_turn_consistency_pipeline_test is single-threaded and ~40 s under
-# TSan's slowdown: it runs in the normal and ASan suites only.)
+# (daemon_turn_consistency_pipeline_test runs no threads of its own, nothing
+# for TSan to check: it runs in the normal and ASan suites only.)
 add_custom_target(viwid_daemon_tests)
 foreach(t ${VIWID_DAEMON_UNIT_TESTS})
   add_dependencies(viwid_daemon_tests daemon_${t})
