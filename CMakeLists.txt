@@ -35,6 +35,8 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # libzip: Debian 12's CMake config references tools of other packages; pkg-config is reliable.
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# libpcap: the tool's import of nexmon_csi captures (viwid import --nexmon-pcap).
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 if(VIWID_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

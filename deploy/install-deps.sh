@@ -17,6 +17,9 @@ PACKAGES=(
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   # zlib (recording and map-file CRC-32) and libzip (.npz import in the tool).
   zlib1g-dev libzip-dev
+  # libpcap: nexmon_csi captures in the tool (viwid import --nexmon-pcap) and
+  # the pcaps its tests write.
+  libpcap-dev
   # estimator/: Ceres and Eigen; glog/gflags for logging and command-line flags.
   libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev
   # csi_frontend/: FFTW for the 2D-FFT baseline.

@@ -13,20 +13,24 @@ add_custom_command(OUTPUT ${VIWID_PLOT_CC}
   VERBATIM)
 
 # The readers and writers of users' files (TUM, bearings CSV, AP CSV/JSON,
-# .npy/.npz): no sockets, no estimator, so the fuzz targets of test/fuzz build
-# them alone.
+# .npy/.npz, nexmon_csi frames and pcaps): no sockets, no estimator, so the
+# fuzz targets of test/fuzz build them alone.
 add_library(viwid_tool_formats STATIC
   src/ap_map_io.cc
   src/bearings_csv.cc
   src/json.cc
+  src/nexmon_assembler.cc
+  src/nexmon_frame.cc
+  src/nexmon_pcap.cc
   src/npy.cc
   src/npz.cc
   src/npz_csi.cc
   src/text.cc
-  src/tum.cc)
+  src/tum.cc
+  src/udp_payload.cc)
 target_include_directories(viwid_tool_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_formats PUBLIC viwid_io viwid_proto Eigen3::Eigen
-                      PRIVATE PkgConfig::LIBZIP viwid_warnings)
+                      PRIVATE PkgConfig::LIBZIP PkgConfig::PCAP viwid_warnings)
 
 # glog set up for executables that print user output: library messages
 # counted, not printed (include/viwid/tool/logging.h). The bench tools link it
@@ -42,6 +46,7 @@ add_library(viwid_tool_core STATIC
   src/cmd_import.cc
   src/cmd_keygen.cc
   src/cmd_map.cc
+  src/cmd_nexmon.cc
   src/cmd_record.cc
   src/cmd_replay.cc
   src/cmd_run.cc
@@ -54,10 +59,12 @@ add_library(viwid_tool_core STATIC
   src/eval_report.cc
   src/flow_control.cc
   src/importer.cc
+  src/nexmon_flags.cc
   src/offline_run.cc
   src/plots.cc
   src/progress.cc
   src/simulate.cc
+  src/udp_listener.cc
   ${VIWID_PLOT_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core

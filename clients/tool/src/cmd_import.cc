@@ -1,21 +1,28 @@
-// viwid import --odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R
+// viwid import --odometry O.tum [--bearings B.csv] [--csi F.npz ...] [--nexmon-pcap F.pcap ...]
+//              --output R
 #include <iostream>
 
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/convert.h"
 #include "viwid/tool/importer.h"
+#include "viwid/tool/nexmon_flags.h"
 
 namespace viwid::tool {
 
 int CmdImport(int argc, char** argv) {
-  ArgParser p("import", "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R",
+  ArgParser p("import",
+              "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] [--nexmon-pcap F.pcap ...] "
+              "--output R",
               "Turns plain files from a robot into a viwid recording:\n"
               "  odometry  TUM lines 't x y z qx qy qz qw' (t in seconds, odom <- body)\n"
               "  bearings  CSV whose header names the columns t,ap_id,bearing_rad,rssi_dbm\n"
               "            (any order; azimuth of the AP in the array frame, counter-clockwise\n"
               "            from the array's +x) and optionally front_back_ambiguous (0/1)\n"
               "  csi       WiROS-style .npz with H [packets, subcarriers, rx, tx], rssi, t\n"
+              "  nexmon    tcpdump captures of nexmon_csi's UDP frames (port 5500): one CSI\n"
+              "            packet per WiFi frame, its cores and streams assembled (the masks\n"
+              "            given to makecsiparams -C / -N), the AP named by its MAC\n"
               "All inputs must share one clock. Unsorted inputs are sorted (and reported);\n"
               "a malformed line stops the import with FILE:LINE and the reason.");
   p.AddOption("odometry", "O.tum", "odometry in TUM format (required)");
@@ -24,6 +31,9 @@ int CmdImport(int argc, char** argv) {
             "every bearing of B.csv is front/back ambiguous (a linear array: the true "
             "direction may be pi - azimuth), whatever its front_back_ambiguous column says");
   p.AddMultiOption("csi", "F.npz", "raw CSI archive(s)");
+  p.AddMultiOption("nexmon-pcap", "F.pcap", "nexmon_csi capture(s) (pcap or pcapng)");
+  AddNexmonOptions(p, "nexmon-");
+  p.AddOption("nexmon-port", "PORT", "UDP port of the frames", "5500");
   p.AddOption("output", "R", "the recording to write (required)");
   p.AddOption("odometry-source", "KIND", "vio, lio, wheel or other", "other");
   p.AddOption("csi-ap", "ID", "AP identity for the CSI (default: the file's 'mac', else its name)");
@@ -57,6 +67,9 @@ int CmdImport(int argc, char** argv) {
       throw UsageError("--csi-bandwidth must be 20, 40 or 80");
     }
   }
+  o.nexmon_pcap = p.GetAll("nexmon-pcap");
+  o.nexmon.chip = NexmonOptionsFrom(p, "nexmon-", &o.nexmon.assembly);
+  o.nexmon.udp_port = static_cast<uint16_t>(p.GetInt("nexmon-port", 1, 65535));
   const ImportReport r = Import(o);
   for (const std::string& w : r.warnings) std::cerr << "viwid import: warning: " << w << "\n";
   std::cout << "wrote " << o.output << ": " << r.records << " records (" << r.odometry

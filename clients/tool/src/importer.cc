@@ -70,6 +70,15 @@ ImportReport Import(const ImportOptions& o) {
     }
   };
 
+  auto add_csi = [&](std::vector<v1::CsiPacket> packets) {
+    rep.csi += packets.size();
+    for (v1::CsiPacket& p : packets) {
+      v1::Envelope e;
+      *e.mutable_csi() = std::move(p);
+      all.push_back(std::move(e));
+    }
+  };
+
   if (!o.bearings_csv.empty()) {
     BearingsReadReport br;
     std::vector<CsvBearing> bearings = ReadBearingsCsv(o.bearings_csv, &br);
@@ -102,12 +111,25 @@ ImportReport Import(const ImportOptions& o) {
     }
     if (!packets.empty())
       check_span(f, packets.front().timestamp_ns(), packets.back().timestamp_ns());
-    rep.csi += packets.size();
-    for (v1::CsiPacket& p : packets) {
-      v1::Envelope e;
-      *e.mutable_csi() = std::move(p);
-      all.push_back(std::move(e));
+    add_csi(std::move(packets));
+  }
+
+  for (const std::string& f : o.nexmon_pcap) {
+    NexmonPcapReport nr;
+    std::vector<v1::CsiPacket> packets = ReadNexmonPcap(f, o.nexmon, &nr);
+    if (nr.out_of_order) {
+      rep.warnings.push_back(f + ": " + std::to_string(nr.out_of_order) +
+                             " packet(s) out of time order; sorted");
     }
+    const std::string problems = nr.Problems();
+    if (!problems.empty()) rep.warnings.push_back(f + ": " + problems);
+    if (packets.empty()) {
+      rep.warnings.push_back(f + ": no CSI packet (" + nr.counts.Summary() + ", " +
+                             std::to_string(nr.other_traffic) + " record(s) of other traffic)");
+    } else {
+      check_span(f, packets.front().timestamp_ns(), packets.back().timestamp_ns());
+    }
+    add_csi(std::move(packets));
   }
 
   all = MergeByTime(std::move(all));
@@ -119,6 +141,9 @@ ImportReport Import(const ImportOptions& o) {
   if (!o.bearings_csv.empty()) (*header.mutable_metadata())["bearings"] = o.bearings_csv;
   for (size_t i = 0; i < o.csi_npz.size(); ++i) {
     (*header.mutable_metadata())["csi_" + std::to_string(i)] = o.csi_npz[i];
+  }
+  for (size_t i = 0; i < o.nexmon_pcap.size(); ++i) {
+    (*header.mutable_metadata())["nexmon_pcap_" + std::to_string(i)] = o.nexmon_pcap[i];
   }
   io::RecordingWriter w;
   std::string error;

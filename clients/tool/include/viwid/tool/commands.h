@@ -14,6 +14,7 @@ int CmdSimulate(int argc, char** argv);
 int CmdReplay(int argc, char** argv);
 int CmdRecord(int argc, char** argv);
 int CmdImport(int argc, char** argv);
+int CmdNexmon(int argc, char** argv);
 int CmdRun(int argc, char** argv);
 int CmdEval(int argc, char** argv);
 int CmdCalibrate(int argc, char** argv);

@@ -1,10 +1,12 @@
 // `viwid import`: plain files from a user's robot into one recording —
-// odometry (TUM), bearings (CSV) and raw CSI (.npz), merged in time order.
+// odometry (TUM), bearings (CSV) and raw CSI (.npz, nexmon_csi pcap), merged
+// in time order.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "viwid/tool/nexmon_pcap.h"
 #include "viwid/tool/npz_csi.h"
 #include "viwid/v1/envelope.pb.h"
 #include "viwid/v1/sensors.pb.h"
@@ -19,6 +21,8 @@ struct ImportOptions {
   bool bearings_front_back_ambiguous = false;
   std::vector<std::string> csi_npz;  // optional, any number
   NpzCsiOptions csi;
+  std::vector<std::string> nexmon_pcap;  // optional, any number
+  NexmonPcapOptions nexmon;
   v1::OdometrySource odometry_source = v1::ODOMETRY_SOURCE_OTHER;
   std::string output;  // the recording to write
   std::string description;
