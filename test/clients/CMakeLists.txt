@@ -9,11 +9,13 @@ set(VIWID_CLIENT_TESTS
   cli_test.cc
   import_test.cc
   logging_test.cc
+  nexmon_frame_test.cc
+  nexmon_pcap_test.cc
   npy_test.cc
   simulate_test.cc
   tum_test.cc)
 add_executable(viwid_clients_test ${VIWID_CLIENT_TESTS})
-target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP
+target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZIP PkgConfig::PCAP
   GTest::gtest_main viwid_warnings)
 gtest_discover_tests(viwid_clients_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30)
 
