@@ -20,11 +20,14 @@ target_link_libraries(viwid_clients_test PRIVATE viwid_tool_core PkgConfig::LIBZ
 gtest_discover_tests(viwid_clients_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30)
 
 # Against the real daemon (process on ipc endpoints in a temporary directory):
-# run vs daemon equivalence through the tool's own replay command.
-add_executable(viwid_clients_daemon_test run_vs_daemon_test.cc)
+# run vs daemon equivalence through the tool's own replay command, and the
+# live nexmon bridge (the real viwid binary) feeding it over loopback UDP.
+add_executable(viwid_clients_daemon_test run_vs_daemon_test.cc nexmon_bridge_test.cc)
 target_link_libraries(viwid_clients_daemon_test PRIVATE viwid_tool_core viwid_client
-  viwid_daemon_test_harness GTest::gtest_main viwid_warnings)
+  viwid_daemon_test_harness PkgConfig::PCAP GTest::gtest_main viwid_warnings)
 target_include_directories(viwid_clients_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/test/daemon)
+target_compile_definitions(viwid_clients_daemon_test PRIVATE VIWID_TOOL_PATH="$<TARGET_FILE:viwid>")
+add_dependencies(viwid_clients_daemon_test viwid)
 gtest_discover_tests(viwid_clients_daemon_test TEST_PREFIX "clients." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120)
 
