@@ -8,8 +8,9 @@
 # The unit and the configuration depend on the prefix used AT INSTALL TIME
 # (cpack installs with prefix /usr whatever the build was configured with), so
 # deploy/cmake/install_runtime.cmake.in computes their places then:
-#   unit:   <prefix>/${VIWID_SYSTEMD_UNIT_DIR}/viwidd.service, with ExecStart=
-#           and the --config path rewritten to the installed ones;
+#   units:  <prefix>/${VIWID_SYSTEMD_UNIT_DIR}/viwidd.service and
+#           viwid-nexmon.service (the nexmon_csi bridge), with ExecStart= and
+#           the --config path rewritten to the installed ones;
 #   config: <sysconfdir>/viwid/viwidd.textproto, where <sysconfdir> follows
 #           GNUInstallDirs: /etc for the prefixes / and /usr, /etc/opt/... for
 #           /opt/..., <prefix>/etc otherwise; an absolute

@@ -53,6 +53,7 @@ const char* const kRequiredFiles[] = {
     "/usr/bin/viwidd",
     "/usr/bin/viwid",
     "/usr/lib/systemd/system/viwidd.service",
+    "/usr/lib/systemd/system/viwid-nexmon.service",
     "/etc/viwid/viwidd.textproto",
     "/usr/share/viwid/viwidd.textproto",
     "/usr/include/viwid/client/control.h",
