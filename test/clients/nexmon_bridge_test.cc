@@ -28,7 +28,7 @@ namespace viwid::tool {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using testing::Bytes;
+using testing::ByteVec;
 using testing::NexmonScene;
 
 std::string ReadAll(const std::string& path) {
@@ -122,7 +122,7 @@ TEST(NexmonBridge, LiveFramesOverUdpBecomeBearingsOfTheGeometryInARealDaemon) {
   to.sin_family = AF_INET;
   to.sin_port = htons(static_cast<uint16_t>(port));
   to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  auto send = [&](const Bytes& b) {
+  auto send = [&](const ByteVec& b) {
     ASSERT_EQ(::sendto(udp, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to),
                        sizeof(to)),
               static_cast<ssize_t>(b.size()));
@@ -158,22 +158,22 @@ TEST(NexmonBridge, LiveFramesOverUdpBecomeBearingsOfTheGeometryInARealDaemon) {
       testing::FrameHeader h;
       h.mac = scene.Mac(ap);
       h.sequence_control = static_cast<uint16_t>((i & 0xfff) << 4);
-      std::vector<Bytes> frames = testing::PacketFrames(scene.Packet(ap, s), NexmonChip::kBcm4366c0, h, 80);
+      std::vector<ByteVec> frames = testing::PacketFrames(scene.Packet(ap, s), NexmonChip::kBcm4366c0, h, 80);
       if (i % 25 == 7 && ap == 1) {
         frames.erase(frames.begin() + 2);  // core 2 lost on the way
         ++lost_core;
       } else {
         ++packets_sent;
       }
-      for (const Bytes& f : frames) send(f);
+      for (const ByteVec& f : frames) send(f);
     }
     if (i % 30 == 3) {  // junk between the frames: short, wrong magic, cut
-      Bytes junk = testing::PacketFrames(scene.Packet(0, s), NexmonChip::kBcm4366c0, {}, 80)[0];
-      send(Bytes(junk.begin(), junk.begin() + 10));
-      Bytes magic = junk;
+      ByteVec junk = testing::PacketFrames(scene.Packet(0, s), NexmonChip::kBcm4366c0, {}, 80)[0];
+      send(ByteVec(junk.begin(), junk.begin() + 10));
+      ByteVec magic = junk;
       magic[1] = 0x22;
       send(magic);
-      send(Bytes(junk.begin(), junk.end() - 4));
+      send(ByteVec(junk.begin(), junk.end() - 4));
       malformed_sent += 3;
     }
     drain(std::chrono::milliseconds(0));

@@ -12,7 +12,7 @@
 namespace viwid::tool {
 namespace {
 
-using testing::Bytes;
+using testing::ByteVec;
 using testing::Chanspec;
 using testing::FrameBytes;
 using testing::FrameHeader;
@@ -20,7 +20,7 @@ using testing::PackInt16;
 
 int FftSize(int mhz) { return mhz * 16 / 5; }
 
-NexmonFrameError Decode(const Bytes& b, NexmonFrame* f, NexmonChip chip = NexmonChip::kAuto) {
+NexmonFrameError Decode(const ByteVec& b, NexmonFrame* f, NexmonChip chip = NexmonChip::kAuto) {
   return DecodeNexmonFrame(b.data(), b.size(), chip, f);
 }
 
@@ -123,19 +123,19 @@ TEST(NexmonFrame, MalformedFramesAreNamed) {
   FrameHeader h;
   h.chanspec = Chanspec(42, 80);
   const std::vector<uint32_t> words(256, PackInt16(1, 1));
-  const Bytes good = FrameBytes(h, words);
+  const ByteVec good = FrameBytes(h, words);
   NexmonFrame f;
   ASSERT_EQ(Decode(good, &f), NexmonFrameError::kOk);
   for (size_t n : {size_t{0}, size_t{1}, size_t{17}}) {
-    EXPECT_EQ(Decode(Bytes(good.begin(), good.begin() + static_cast<long>(n)), &f),
+    EXPECT_EQ(Decode(ByteVec(good.begin(), good.begin() + static_cast<long>(n)), &f),
               NexmonFrameError::kTooShort)
         << n;
   }
   // Truncated inside the CSI, one word short, one word too many.
-  EXPECT_EQ(Decode(Bytes(good.begin(), good.begin() + 18), &f), NexmonFrameError::kWrongLength);
-  EXPECT_EQ(Decode(Bytes(good.begin(), good.end() - 4), &f), NexmonFrameError::kWrongLength);
-  EXPECT_EQ(Decode(Bytes(good.begin(), good.end() - 1), &f), NexmonFrameError::kWrongLength);
-  Bytes longer = good;
+  EXPECT_EQ(Decode(ByteVec(good.begin(), good.begin() + 18), &f), NexmonFrameError::kWrongLength);
+  EXPECT_EQ(Decode(ByteVec(good.begin(), good.end() - 4), &f), NexmonFrameError::kWrongLength);
+  EXPECT_EQ(Decode(ByteVec(good.begin(), good.end() - 1), &f), NexmonFrameError::kWrongLength);
+  ByteVec longer = good;
   testing::PutLe32(&longer, 0);
   EXPECT_EQ(Decode(longer, &f), NexmonFrameError::kWrongLength);
   // 80 MHz words under a 20 MHz chanspec.
@@ -186,7 +186,7 @@ TEST(NexmonFrame, UsableTonesLeaveOutGuardsDcAndThePhyStatusBins) {
 // ---- Assembly -----------------------------------------------------------------
 
 // Frame of `core` whose bin i holds (100 * core + i, seq).
-Bytes CoreFrame(int core, uint16_t seq, int mhz = 80, uint8_t mac_last = 1, int stream = 0) {
+ByteVec CoreFrame(int core, uint16_t seq, int mhz = 80, uint8_t mac_last = 1, int stream = 0) {
   FrameHeader h;
   h.core = core;
   h.stream = stream;
@@ -201,7 +201,7 @@ Bytes CoreFrame(int core, uint16_t seq, int mhz = 80, uint8_t mac_last = 1, int 
   return FrameBytes(h, words);
 }
 
-void Add(NexmonAssembler* a, const Bytes& b, int64_t t, std::vector<v1::CsiPacket>* out) {
+void Add(NexmonAssembler* a, const ByteVec& b, int64_t t, std::vector<v1::CsiPacket>* out) {
   a->AddPayload(b.data(), b.size(), t, NexmonChip::kAuto, out);
 }
 
@@ -289,15 +289,15 @@ TEST(NexmonAssembly, MissingCoresAreCountedAndNeverEmitted) {
 TEST(NexmonAssembly, TruncatedAndBadFramesInsideAGroup) {
   NexmonAssembler a(NexmonAssemblyOptions{});
   std::vector<v1::CsiPacket> out;
-  Bytes cut = CoreFrame(2, 0x10);
+  ByteVec cut = CoreFrame(2, 0x10);
   cut.resize(cut.size() - 100);
-  Bytes wrong_magic = CoreFrame(3, 0x10);
+  ByteVec wrong_magic = CoreFrame(3, 0x10);
   wrong_magic[0] = 0x12;
   Add(&a, CoreFrame(0, 0x10), 0, &out);
   Add(&a, CoreFrame(1, 0x10), 0, &out);
   Add(&a, cut, 0, &out);
   Add(&a, wrong_magic, 0, &out);
-  Add(&a, Bytes{0x11}, 0, &out);
+  Add(&a, ByteVec{0x11}, 0, &out);
   a.Flush();
   EXPECT_TRUE(out.empty());
   const NexmonCounts& c = a.counts();
@@ -362,7 +362,7 @@ TEST(NexmonAssembly, ApIdOverrideAndRejectedPackets) {
   // All-zero CSI: assembled, then refused by the input checks and counted.
   FrameHeader h;
   h.chanspec = Chanspec(42, 80);
-  const Bytes zero = FrameBytes(h, std::vector<uint32_t>(256, 0));
+  const ByteVec zero = FrameBytes(h, std::vector<uint32_t>(256, 0));
   Add(&a, zero, 0, &out);
   EXPECT_EQ(out.size(), 1u);
   EXPECT_EQ(a.counts().rejected_packets, 1u);
@@ -383,20 +383,20 @@ TEST(NexmonAssembly, MasksParseLikeMakecsiparams) {
 // ---- Link layers ----------------------------------------------------------------
 
 TEST(UdpPayload, EveryLinkTypeOfACapture) {
-  const Bytes payload = CoreFrame(0, 0x10, 20);
-  const Bytes ip = testing::Ipv4Udp(payload);
-  Bytes vlan(12, 0x02);
+  const ByteVec payload = CoreFrame(0, 0x10, 20);
+  const ByteVec ip = testing::Ipv4Udp(payload);
+  ByteVec vlan(12, 0x02);
   testing::PutBe16(&vlan, 0x8100);
   testing::PutBe16(&vlan, 7);
   testing::PutBe16(&vlan, 0x0800);
   vlan.insert(vlan.end(), ip.begin(), ip.end());
-  Bytes sll2;
+  ByteVec sll2;
   testing::PutBe16(&sll2, 0x0800);
   sll2.resize(20, 0);
   sll2.insert(sll2.end(), ip.begin(), ip.end());
-  Bytes padded = testing::Ethernet(ip);
+  ByteVec padded = testing::Ethernet(ip);
   padded.resize(padded.size() + 4, 0xee);  // an FCS the capture kept
-  const std::vector<std::pair<int, Bytes>> cases = {
+  const std::vector<std::pair<int, ByteVec>> cases = {
       {1, testing::Ethernet(ip)}, {1, vlan},  {1, padded},   {113, testing::LinuxCooked(ip)},
       {276, sll2},                {12, ip},   {101, ip},     {228, ip}};
   for (const auto& [link, bytes] : cases) {
@@ -405,38 +405,38 @@ TEST(UdpPayload, EveryLinkTypeOfACapture) {
     ASSERT_EQ(FindUdpPayload(link, bytes.data(), bytes.size(), 5500, &p, &n),
               UdpPayloadResult::kPayload)
         << link;
-    EXPECT_EQ(Bytes(p, p + n), payload) << link;
+    EXPECT_EQ(ByteVec(p, p + n), payload) << link;
   }
   EXPECT_TRUE(IsSupportedLinkType(113));
   EXPECT_FALSE(IsSupportedLinkType(127));  // 802.11 radiotap: not what nexmon_csi sends
 }
 
 TEST(UdpPayload, OtherTrafficTruncationAndFragments) {
-  const Bytes ip = testing::Ipv4Udp(CoreFrame(0, 0x10, 20));
+  const ByteVec ip = testing::Ipv4Udp(CoreFrame(0, 0x10, 20));
   const uint8_t* p = nullptr;
   size_t n = 0;
-  auto find = [&](const Bytes& b, uint16_t port = 5500) {
+  auto find = [&](const ByteVec& b, uint16_t port = 5500) {
     return FindUdpPayload(1, b.data(), b.size(), port, &p, &n);
   };
   EXPECT_EQ(find(testing::Ethernet(ip), 5501), UdpPayloadResult::kOtherTraffic);
   EXPECT_EQ(find(testing::Ethernet(ip, 0x86dd)), UdpPayloadResult::kOtherTraffic);  // IPv6
   EXPECT_EQ(find(testing::Ethernet(ip, 0x0806)), UdpPayloadResult::kOtherTraffic);  // ARP
-  Bytes tcp = ip;
+  ByteVec tcp = ip;
   tcp[9] = 6;
   EXPECT_EQ(find(testing::Ethernet(tcp)), UdpPayloadResult::kOtherTraffic);
-  const Bytes full = testing::Ethernet(ip);
+  const ByteVec full = testing::Ethernet(ip);
   for (size_t cut : {size_t{5}, size_t{20}, size_t{40}, full.size() - 1}) {
-    EXPECT_EQ(find(Bytes(full.begin(), full.begin() + static_cast<long>(cut))),
+    EXPECT_EQ(find(ByteVec(full.begin(), full.begin() + static_cast<long>(cut))),
               UdpPayloadResult::kTruncated)
         << cut;
   }
-  Bytes fragment = ip;
+  ByteVec fragment = ip;
   fragment[6] = 0x20;  // more fragments
   EXPECT_EQ(find(testing::Ethernet(fragment)), UdpPayloadResult::kFragment);
-  Bytes bad_ihl = ip;
+  ByteVec bad_ihl = ip;
   bad_ihl[0] = 0x44;
   EXPECT_EQ(find(testing::Ethernet(bad_ihl)), UdpPayloadResult::kMalformed);
-  Bytes bad_udp_len = ip;
+  ByteVec bad_udp_len = ip;
   bad_udp_len[24] = 0xff;
   EXPECT_EQ(find(testing::Ethernet(bad_udp_len)), UdpPayloadResult::kMalformed);
 }

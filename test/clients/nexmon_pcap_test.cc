@@ -22,7 +22,7 @@
 namespace viwid::tool {
 namespace {
 
-using testing::Bytes;
+using testing::ByteVec;
 using testing::NexmonScene;
 using testing::PcapRecord;
 
@@ -51,7 +51,7 @@ Capture SceneCapture(NexmonScene* scene, NexmonChip chip, int mhz, double second
       h.mac = scene->Mac(ap);
       h.sequence_control = static_cast<uint16_t>((i & 0xfff) << 4);
       int64_t t = kEpochNs + static_cast<int64_t>(s * 1e9);
-      for (const Bytes& f : testing::PacketFrames(scene->Packet(ap, s), chip, h, mhz)) {
+      for (const ByteVec& f : testing::PacketFrames(scene->Packet(ap, s), chip, h, mhz)) {
         c.records.push_back({t, wrap(f)});
         t += 20'000;
       }
@@ -61,7 +61,7 @@ Capture SceneCapture(NexmonScene* scene, NexmonChip chip, int mhz, double second
   return c;
 }
 
-Bytes InEthernet(const Bytes& f) { return testing::Ethernet(testing::Ipv4Udp(f)); }
+ByteVec InEthernet(const ByteVec& f) { return testing::Ethernet(testing::Ipv4Udp(f)); }
 
 struct BearingErrors {
   std::vector<double> deg;
@@ -159,9 +159,9 @@ TEST(NexmonPcap, TheWrongFormatDoesNotMatchTheGeometry) {
 TEST(NexmonPcap, LinuxCookedAndRawIpCaptures) {
   NexmonScene scene(20, 3);
   for (const auto& [link, wrap] :
-       std::vector<std::pair<int, Bytes (*)(const Bytes&)>>{
-           {113, [](const Bytes& f) { return testing::LinuxCooked(testing::Ipv4Udp(f)); }},
-           {12, [](const Bytes& f) { return testing::Ipv4Udp(f); }}}) {
+       std::vector<std::pair<int, ByteVec (*)(const ByteVec&)>>{
+           {113, [](const ByteVec& f) { return testing::LinuxCooked(testing::Ipv4Udp(f)); }},
+           {12, [](const ByteVec& f) { return testing::Ipv4Udp(f); }}}) {
     const Capture c = SceneCapture(&scene, NexmonChip::kBcm4366c0, 20, 0.2, 50.0, wrap);
     const std::string path = TempPath("link" + std::to_string(link) + ".pcap");
     ASSERT_TRUE(testing::WritePcap(path, link, c.records));
@@ -179,16 +179,16 @@ TEST(NexmonPcap, OtherTrafficDamageAndLostCoresAreCounted) {
   ASSERT_EQ(c.records.size(), 5u * 3 * 4);  // 5 packets of 3 APs, 4 cores
   std::vector<PcapRecord> r = c.records;
   const int64_t t = r.back().t_ns + 1000;
-  Bytes arp(42, 0);
+  ByteVec arp(42, 0);
   arp[12] = 0x08;
   arp[13] = 0x06;
   r.push_back({t, arp});                                                        // ARP
-  r.push_back({t, testing::Ethernet(testing::Ipv4Udp(Bytes(30, 1), 53))});      // DNS
+  r.push_back({t, testing::Ethernet(testing::Ipv4Udp(ByteVec(30, 1), 53))});      // DNS
   r.erase(r.begin() + 2);                            // packet 0 of AP 0 loses core 2
-  Bytes bad = c.records[5].bytes;
+  ByteVec bad = c.records[5].bytes;
   bad[42] = 0x12;                                    // a wrong magic
   r.push_back({t, bad});
-  Bytes cut = testing::Ethernet(testing::Ipv4Udp(Bytes(c.records[6].bytes.begin() + 42,
+  ByteVec cut = testing::Ethernet(testing::Ipv4Udp(ByteVec(c.records[6].bytes.begin() + 42,
                                                        c.records[6].bytes.end() - 8)));
   r.push_back({t, cut});                             // a frame 8 bytes short
   r.push_back({t, c.records[7].bytes});              // a duplicate frame (a complete group)

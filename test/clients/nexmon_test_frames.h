@@ -26,16 +26,16 @@
 
 namespace viwid::tool::testing {
 
-using Bytes = std::vector<uint8_t>;
+using ByteVec = std::vector<uint8_t>;
 
-inline void PutLe16(Bytes* b, uint16_t v) {
+inline void PutLe16(ByteVec* b, uint16_t v) {
   b->push_back(static_cast<uint8_t>(v & 0xff));
   b->push_back(static_cast<uint8_t>(v >> 8));
 }
-inline void PutLe32(Bytes* b, uint32_t v) {
+inline void PutLe32(ByteVec* b, uint32_t v) {
   for (int i = 0; i < 4; ++i) b->push_back(static_cast<uint8_t>(v >> (8 * i)));
 }
-inline void PutBe16(Bytes* b, uint16_t v) {
+inline void PutBe16(ByteVec* b, uint16_t v) {
   b->push_back(static_cast<uint8_t>(v >> 8));
   b->push_back(static_cast<uint8_t>(v & 0xff));
 }
@@ -74,8 +74,8 @@ inline uint16_t ChipField(NexmonChip c) {
   }
 }
 
-inline Bytes FrameBytes(const FrameHeader& h, const std::vector<uint32_t>& words) {
-  Bytes b;
+inline ByteVec FrameBytes(const FrameHeader& h, const std::vector<uint32_t>& words) {
+  ByteVec b;
   PutLe16(&b, h.magic);
   b.push_back(static_cast<uint8_t>(h.rssi));
   b.push_back(h.frame_control);
@@ -130,7 +130,7 @@ inline uint32_t PackWord(NexmonChip chip, std::complex<double> v) {
 // channel_sim packet (h over k = -N/2..N/2-1): the bins in FFT order, the
 // packet scaled to a largest component of 4000 (the int16 chips' range,
 // used for all so the quantization is comparable).
-inline std::vector<Bytes> PacketFrames(const csi::CsiPacket& p, NexmonChip chip, FrameHeader h,
+inline std::vector<ByteVec> PacketFrames(const csi::CsiPacket& p, NexmonChip chip, FrameHeader h,
                                        int bandwidth_mhz) {
   const size_t n = p.subcarriers.size();
   double peak = 0;
@@ -138,7 +138,7 @@ inline std::vector<Bytes> PacketFrames(const csi::CsiPacket& p, NexmonChip chip,
   const double scale = peak > 0 ? 4000.0 / peak : 1.0;
   h.chanspec = Chanspec(p.channel, bandwidth_mhz);
   h.chip = ChipField(chip);
-  std::vector<Bytes> frames;
+  std::vector<ByteVec> frames;
   for (int m = 0; m < p.num_rx; ++m) {
     for (int s = 0; s < p.num_tx; ++s) {
       std::vector<uint32_t> words(n);
@@ -162,8 +162,8 @@ inline std::vector<Bytes> PacketFrames(const csi::CsiPacket& p, NexmonChip chip,
 // ---- Link layers as tcpdump captures them -----------------------------------
 
 // IPv4 10.10.10.10 -> 255.255.255.255, UDP 5500 -> port (the extractor's).
-inline Bytes Ipv4Udp(const Bytes& payload, uint16_t port = 5500) {
-  Bytes b;
+inline ByteVec Ipv4Udp(const ByteVec& payload, uint16_t port = 5500) {
+  ByteVec b;
   const size_t total = 20 + 8 + payload.size();
   b.push_back(0x45);
   b.push_back(0);
@@ -182,16 +182,16 @@ inline Bytes Ipv4Udp(const Bytes& payload, uint16_t port = 5500) {
   return b;
 }
 
-inline Bytes Ethernet(const Bytes& ip, uint16_t ether_type = 0x0800) {
-  Bytes b(12, 0xff);  // broadcast destination; source
+inline ByteVec Ethernet(const ByteVec& ip, uint16_t ether_type = 0x0800) {
+  ByteVec b(12, 0xff);  // broadcast destination; source
   for (size_t i = 6; i < 12; ++i) b[i] = 0x02;
   PutBe16(&b, ether_type);
   b.insert(b.end(), ip.begin(), ip.end());
   return b;
 }
 
-inline Bytes LinuxCooked(const Bytes& ip) {
-  Bytes b;
+inline ByteVec LinuxCooked(const ByteVec& ip) {
+  ByteVec b;
   PutBe16(&b, 1);  // broadcast to us
   PutBe16(&b, 1);  // ARPHRD_ETHER
   PutBe16(&b, 6);
@@ -203,7 +203,7 @@ inline Bytes LinuxCooked(const Bytes& ip) {
 
 struct PcapRecord {
   int64_t t_ns = 0;
-  Bytes bytes;
+  ByteVec bytes;
 };
 
 // Writes the records with libpcap's dump API (nanosecond time stamps);

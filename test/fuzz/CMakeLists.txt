@@ -15,7 +15,7 @@ file(MAKE_DIRECTORY ${VIWID_FUZZ_ARTIFACTS})
 add_executable(fuzz_seeds fuzz_seeds.cc)
 target_include_directories(fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/test/clients)
 target_link_libraries(fuzz_seeds PRIVATE viwid_daemon_sim_feed viwid_tool_formats PkgConfig::LIBZIP
-                      viwid_warnings)
+                      PkgConfig::PCAP viwid_warnings)
 add_custom_command(
   OUTPUT ${VIWID_FUZZ_CORPUS}/.generated
   COMMAND fuzz_seeds ${VIWID_FUZZ_CORPUS}
@@ -59,3 +59,4 @@ viwid_fuzz_target(bearings_csv viwid_tool_formats)
 viwid_fuzz_target(ap_csv viwid_tool_formats)
 viwid_fuzz_target(npy viwid_tool_formats)
 viwid_fuzz_target(npz_csi viwid_tool_formats PkgConfig::LIBZIP)
+viwid_fuzz_target(nexmon viwid_tool_formats)

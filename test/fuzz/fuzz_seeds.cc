@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "nexmon_test_frames.h"
 #include "npy_test_util.h"
 #include "npz_frames.h"
 #include "sim_feed.h"
@@ -181,6 +182,34 @@ void Npy(const dt::Feed& csi, SeedWriter* w) {
   w->Write("npy", MakeNpy("|b1", {3}, std::string("\x01\x00\x01", 3)));
 }
 
+// fuzz_nexmon: [options][uint16 length][bytes]...; the four cores of one
+// packet as UDP payloads (int16 and packed float), and wrapped in Ethernet.
+void Nexmon(SeedWriter* w) {
+  namespace nt = viwid::tool::testing;
+  for (const auto& [chip, options] : {std::pair<uint16_t, uint8_t>{101, 0x00},
+                                      std::pair<uint16_t, uint8_t>{106, 0x00},
+                                      std::pair<uint16_t, uint8_t>{106, 0x08}}) {
+    std::string seed(1, static_cast<char>(options));
+    for (int core = 0; core < 4; ++core) {
+      nt::FrameHeader h;
+      h.core = core;
+      h.chip = chip;
+      h.chanspec = nt::Chanspec(36, 20);
+      std::vector<uint32_t> words;
+      for (int i = 0; i < 64; ++i) {
+        words.push_back(chip == 101 ? nt::PackInt16(i - 32, 5 * core)
+                                    : nt::PackFloat(i - 32.0, 5.0 * core, 12, 6));
+      }
+      nt::ByteVec frame = nt::FrameBytes(h, words);
+      if (options & 0x08) frame = nt::Ethernet(nt::Ipv4Udp(frame));
+      seed.push_back(static_cast<char>(frame.size() & 0xff));
+      seed.push_back(static_cast<char>(frame.size() >> 8));
+      seed.append(frame.begin(), frame.end());
+    }
+    w->Write("nexmon", seed);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,5 +229,6 @@ int main(int argc, char** argv) {
   Recordings(bearings, csi, &w);
   Files(bearings, &w);
   Npy(csi, &w);
+  Nexmon(&w);
   return w.ok() ? 0 : 1;
 }
