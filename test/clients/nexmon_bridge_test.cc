@@ -42,16 +42,18 @@ std::string ReadAll(const std::string& path) {
 class BridgeProcess {
  public:
   BridgeProcess(const std::vector<std::string>& args, const std::string& log) : log_(log) {
+    // Everything allocated before fork: the child of this multi-threaded
+    // process (ZeroMQ's threads) only opens, dups and execs.
+    std::vector<std::string> a = args;
+    a.insert(a.begin(), VIWID_TOOL_PATH);
+    std::vector<char*> argv;
+    for (std::string& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
     pid_ = fork();
     if (pid_ == 0) {
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);
-      std::vector<std::string> a = args;
-      a.insert(a.begin(), VIWID_TOOL_PATH);
-      std::vector<char*> argv;
-      for (std::string& s : a) argv.push_back(s.data());
-      argv.push_back(nullptr);
       execv(VIWID_TOOL_PATH, argv.data());
       _exit(127);
     }
@@ -137,13 +139,20 @@ TEST(NexmonBridge, LiveFramesOverUdpBecomeBearingsOfTheGeometryInARealDaemon) {
   std::map<std::string, size_t> ap_of_mac;
   size_t packets_sent = 0, malformed_sent = 0, lost_core = 0;
   std::vector<v1::Bearing> bearings;
+  // What has been published, and what comes within `wait` (the 1 Hz status
+  // keeps coming, so the wait is a deadline, not an idle time).
   auto drain = [&](std::chrono::milliseconds wait) {
-    while (auto m = sub->Receive(wait)) {
+    const auto deadline = Clock::now() + wait;
+    for (;;) {
+      const auto left = std::max(std::chrono::milliseconds(0),
+                                 std::chrono::duration_cast<std::chrono::milliseconds>(
+                                     deadline - Clock::now()));
+      const auto m = sub->Receive(left);
+      if (!m) return;
       if (m->first != "bearing") continue;
       v1::Bearing b;
       ASSERT_TRUE(b.ParseFromString(m->second));
       bearings.push_back(b);
-      wait = std::chrono::milliseconds(0);
     }
   };
   for (int i = 0; i < 150; ++i) {
