@@ -1,7 +1,8 @@
 // `cmake --install` of the runtime component (DESTDIR into a temporary
 // directory): the unit and the configuration land where the prefix says
 // (/usr -> /etc, /opt/x -> /etc/opt/x, else <prefix>/etc), the unit's
-// ExecStart= and --config name the installed files, the installed daemon
+// ExecStart= and --config name the installed files (the nexmon bridge's unit
+// too), the installed daemon
 // accepts the installed configuration, and an administrator's configuration
 // survives a reinstall.
 #include <gtest/gtest.h>
@@ -48,6 +49,16 @@ TEST(Install, UnitAndConfigurationFollowThePrefix) {
       EXPECT_EQ(value, c.prefix + "/bin/viwidd --config " + config);
     }
     EXPECT_TRUE(exec_start);
+    // The nexmon bridge's unit beside it runs the installed tool.
+    const std::string bridge =
+        ReadFile(root + c.prefix + "/lib/systemd/system/viwid-nexmon.service");
+    bool bridge_exec = false;
+    for (const auto& [key, value] : UnitSettings(bridge)) {
+      if (key != "ExecStart") continue;
+      bridge_exec = true;
+      EXPECT_EQ(value.rfind(c.prefix + "/bin/viwid nexmon ", 0), 0u) << value;
+    }
+    EXPECT_TRUE(bridge_exec) << r.output;
     // The installed daemon accepts the installed configuration.
     const CommandResult check =
         RunCommand({root + c.prefix + "/bin/viwidd", "--config", root + config, "--print_config"});
