@@ -6,22 +6,10 @@
 #include <utility>
 
 #include "viwid/io/validate.h"
+#include "viwid/tool/npz_csi.h"
 
 namespace viwid::tool {
 namespace {
-
-v1::Bandwidth WireBandwidth(int mhz) {
-  switch (mhz) {
-    case 20:
-      return v1::BANDWIDTH_20MHZ;
-    case 40:
-      return v1::BANDWIDTH_40MHZ;
-    case 80:
-      return v1::BANDWIDTH_80MHZ;
-    default:
-      return v1::BANDWIDTH_UNSPECIFIED;
-  }
-}
 
 // Bit i of mask set -> its rank among the set bits; -1 otherwise.
 std::array<int, 8> RanksOf(uint8_t mask, int* count) {
@@ -176,7 +164,7 @@ void NexmonAssembler::Emit(const Group& g, std::vector<v1::CsiPacket>* out) {
   p.set_transmitter_mac(options_.ap_id.empty() ? f0.MacString() : options_.ap_id);
   p.set_receiver_id(options_.receiver_id);
   p.set_channel(static_cast<uint32_t>(f0.channel));
-  p.set_bandwidth(WireBandwidth(f0.bandwidth_mhz));
+  p.set_bandwidth(BandwidthOfMhz(f0.bandwidth_mhz));
   p.set_num_rx(static_cast<uint32_t>(num_rx_));
   p.set_num_tx(static_cast<uint32_t>(num_tx_));
   p.set_subcarrier_table(v1::SUBCARRIER_TABLE_CUSTOM);

@@ -25,19 +25,6 @@ size_t EntryIndex(const NpyArray& a, size_t packet, size_t packets, const std::s
                    std::to_string(packets));
 }
 
-v1::Bandwidth BandwidthOf(int mhz) {
-  switch (mhz) {
-    case 20:
-      return v1::BANDWIDTH_20MHZ;
-    case 40:
-      return v1::BANDWIDTH_40MHZ;
-    case 80:
-      return v1::BANDWIDTH_80MHZ;
-    default:
-      return v1::BANDWIDTH_UNSPECIFIED;
-  }
-}
-
 // Subcarrier count -> (bandwidth MHz, table); false if unknown.
 bool LayoutOf(size_t n, int* mhz, v1::SubcarrierTable* table) {
   switch (n) {
@@ -88,6 +75,19 @@ std::string Stem(const std::string& path) {
 }
 
 }  // namespace
+
+v1::Bandwidth BandwidthOfMhz(int mhz) {
+  switch (mhz) {
+    case 20:
+      return v1::BANDWIDTH_20MHZ;
+    case 40:
+      return v1::BANDWIDTH_40MHZ;
+    case 80:
+      return v1::BANDWIDTH_80MHZ;
+    default:
+      return v1::BANDWIDTH_UNSPECIFIED;
+  }
+}
 
 std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptions& options,
                                       NpzCsiReport* report) {
@@ -173,7 +173,7 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
       throw InputError(where + ": " + std::to_string(n_sc) + " subcarriers do not fit " +
                        std::to_string(mhz) + " MHz");
     }
-    pkt.set_bandwidth(BandwidthOf(mhz));
+    pkt.set_bandwidth(BandwidthOfMhz(mhz));
     pkt.set_subcarrier_table(table);
     pkt.set_num_rx(static_cast<uint32_t>(n_rx));
     pkt.set_num_tx(static_cast<uint32_t>(n_tx));

@@ -31,6 +31,9 @@ struct NpzCsiReport {
   std::string first_rejected;  // "FILE: packet I: reason in field"
 };
 
+// 20/40/80 -> the wire's bandwidth; BANDWIDTH_UNSPECIFIED for anything else.
+v1::Bandwidth BandwidthOfMhz(int mhz);
+
 // Reads one file into validated packets, sorted by time (stable). Packets the
 // validators refuse (e.g. all-zero CSI) are skipped and counted. Throws
 // InputError naming the file (and the packet index) for structural defects:
