@@ -8,7 +8,9 @@
 // ProtectHome=, ProcSubset=pid and PrivateDevices=. A hardening line that
 // would kill or break the daemon on a real system fails here first. A second
 // session runs the CurveZMQ path (keys, TCP on loopback, the ZAP handler, an
-// allowed and a denied client) against the same rules.
+// allowed and a denied client) against the same rules. The nexmon_csi
+// bridge (`viwid nexmon`) is traced the same way against
+// deploy/viwid-nexmon.service.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -39,9 +41,10 @@ bool Under(const std::string& path, const std::string& dir) {
   return path == dir || HasPrefix(path, dir + "/");
 }
 
-std::vector<std::string> UnitValues(const std::string& key) {
+std::vector<std::string> UnitValues(const std::string& key,
+                                    const std::string& unit_text = SourceUnit()) {
   std::vector<std::string> values;
-  for (const auto& [k, v] : UnitSettings(SourceUnit())) {
+  for (const auto& [k, v] : UnitSettings(unit_text)) {
     if (k == key) values.push_back(v);
   }
   return values;
@@ -209,7 +212,7 @@ class Sandbox : public ::testing::Test {
 // Every system call, socket family, mapping and path in `log` is one the
 // unit allows; returns the number of writes below the state directory.
 size_t ExpectAllowedByTheUnit(const StraceLog& log, const std::string& run,
-                              const std::string& state) {
+                              const std::string& state, const std::string& unit = SourceUnit()) {
   EXPECT_FALSE(log.syscalls.empty());
 
   // SystemCallFilter=: every call made is in the allowed set.
@@ -218,7 +221,7 @@ size_t ExpectAllowedByTheUnit(const StraceLog& log, const std::string& run,
   EXPECT_EQ(groups_out.exit_status, 0) << groups_out.output;
   const auto groups = ParseSyscallGroups(groups_out.output);
   EXPECT_GT(groups.count("@system-service"), 0u);
-  const std::vector<std::string> filter = UnitValues("SystemCallFilter");
+  const std::vector<std::string> filter = UnitValues("SystemCallFilter", unit);
   EXPECT_FALSE(filter.empty());
   const std::set<std::string> allowed = AllowedSyscalls(filter, groups);
   for (const std::string& s : log.syscalls) {
@@ -227,7 +230,7 @@ size_t ExpectAllowedByTheUnit(const StraceLog& log, const std::string& run,
 
   // RestrictAddressFamilies=.
   std::set<std::string> families;
-  for (const std::string& v : UnitValues("RestrictAddressFamilies")) {
+  for (const std::string& v : UnitValues("RestrictAddressFamilies", unit)) {
     std::stringstream words(v);
     std::string w;
     while (words >> w) families.insert(w);
@@ -277,6 +280,73 @@ TEST_F(Sandbox, TheCurveZmqPathIsAllowedByTheUnit) {
   EXPECT_TRUE(log.socket_families.count("AF_INET") + log.socket_families.count("AF_INET6") > 0)
       << "no TCP socket in the CurveZMQ session?";
   ExpectAllowedByTheUnit(log, run_, state_);
+}
+
+// The nexmon_csi bridge as deploy/viwid-nexmon.service runs it (ExecStart=
+// with $NEXMON_ARGS, the listen address on loopback), under strace, through
+// frames arriving over UDP (a valid one, junk) and SIGTERM: every call,
+// socket family and path is one that unit allows.
+TEST_F(Sandbox, TheNexmonBridgeStaysInsideItsUnit) {
+  const std::string unit = ReadFile(BuildPaths::SourceDir() + "/deploy/viwid-nexmon.service");
+  const std::string exe = dir_.path() + "/viwid";
+  ASSERT_TRUE(CopyExecutable(BuildPaths::ViwidTool(), exe));
+  std::vector<std::string> argv = {BuildPaths::Strace(), "-f", "-qq", "-y", "-s", "512", "-o",
+                                   trace_path(), "--"};
+  for (const std::string& a : ExecStartArgv(unit)) {
+    if (a == "/usr/bin/viwid") {
+      argv.push_back(exe);
+    } else if (a == "/run/viwid") {
+      argv.push_back(run_);
+    } else if (a == "$NEXMON_ARGS") {
+      for (const char* x : {"--listen", "127.0.0.1:0", "--cores", "0x1"}) argv.push_back(x);
+    } else {
+      argv.push_back(a);
+    }
+  }
+  const std::string log = dir_.path() + "/bridge.log";
+  Child tracer(argv, {{"HOME", "/nonexistent"}}, log);
+  ASSERT_TRUE(tracer.started());
+  std::smatch m;
+  static const std::regex listening(R"(listening on 127\.0\.0\.1:([0-9]+))");
+  std::string out;
+  for (int i = 0; i < 1000 && !std::regex_search(out = ReadFile(log), m, listening); ++i) {
+    usleep(10000);
+  }
+  ASSERT_TRUE(std::regex_search(out, m, listening)) << out;
+  // One 20 MHz int16 frame of core 0 on channel 36 (chanspec 0xd024; a complete
+  // packet with --cores 0x1), and junk.
+  std::string frame = {'\x11', '\x11', static_cast<char>(-50), '\x08', 2, 0, 0, 0, 0, 1,
+                       '\x10', 0, 0, 0, 36, '\xd0', 101, 0};
+  for (int i = 0; i < 64; ++i) frame += std::string{static_cast<char>(i), 0, 1, 0};
+  for (const std::string& datagram : {frame, std::string("junk"), frame.substr(0, 40)}) {
+    const CommandResult sent = RunCommand(
+        {"/usr/bin/python3", "-c",
+         "import socket,sys; socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto("
+         "bytes.fromhex(sys.argv[1]), ('127.0.0.1', int(sys.argv[2])))",
+         [&] {
+           std::string hex;
+           for (unsigned char c : datagram) {
+             static const char* digits = "0123456789abcdef";
+             hex += digits[c >> 4];
+             hex += digits[c & 15];
+           }
+           return hex;
+         }(),
+         m[1].str()});
+    ASSERT_EQ(sent.exit_status, 0) << sent.output;
+  }
+  for (int i = 0; i < 300 && ReadFile(log).find("frames 3") == std::string::npos; ++i) {
+    usleep(10000);
+  }
+  StraceLog early = ParseStrace(ReadFile(trace_path()));
+  ASSERT_GT(early.first_pid, 0);
+  kill(early.first_pid, SIGTERM);
+  EXPECT_EQ(tracer.Wait(seconds(30)), std::optional<int>(0)) << ReadFile(log);
+  EXPECT_NE(ReadFile(log).find("stopped: frames 3, packets 1, malformed 2"), std::string::npos)
+      << ReadFile(log);
+  const StraceLog trace = ParseStrace(ReadFile(trace_path()));
+  EXPECT_EQ(trace.socket_families.count("AF_INET"), 1u) << "the UDP socket was never opened?";
+  EXPECT_EQ(ExpectAllowedByTheUnit(trace, run_, state_, unit), 0u) << "the bridge wrote files";
 }
 
 // A clone under a home directory, where most people clone: its viwidd is
