@@ -110,7 +110,10 @@ TEST(NexmonBridge, LiveFramesOverUdpBecomeBearingsOfTheGeometryInARealDaemon) {
   daemon::testing::DaemonProcess d;
   std::string error;
   std::unique_ptr<daemon::testing::Subscriber> sub =
-      daemon::testing::StartSubscribed(&d, "publish { publish_bearings: true }\n", {"bearing"}, &error);
+      daemon::testing::StartSubscribed(&d,
+                                       "array { layout: SQUARE_19MM }\n"  // the scene's array
+                                       "publish { publish_bearings: true }\n",
+                                       {"bearing"}, &error);
   ASSERT_TRUE(sub) << error;
   BridgeProcess bridge({"nexmon", "--listen", "127.0.0.1:0", "--endpoint", d.input_endpoint(),
                         "--cores", "0xf", "--stats-interval", "0.5"},
