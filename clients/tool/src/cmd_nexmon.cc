@@ -6,7 +6,6 @@
 // fatal; the counts are printed every --stats-interval seconds and at exit
 // (SIGINT / SIGTERM).
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -16,35 +15,11 @@
 #include "viwid/tool/daemon_options.h"
 #include "viwid/tool/nexmon_assembler.h"
 #include "viwid/tool/nexmon_flags.h"
+#include "viwid/tool/stop_signal.h"
 #include "viwid/tool/udp_listener.h"
 
 namespace viwid::tool {
 namespace {
-
-volatile std::sig_atomic_t g_nexmon_stop = 0;
-
-void OnNexmonStopSignal(int) { g_nexmon_stop = 1; }
-
-// Installs the stop handlers for the bridge's lifetime (no SA_RESTART, so
-// a signal ends the poll at once) and puts the previous ones back.
-class StopSignals {
- public:
-  StopSignals() {
-    struct sigaction sa {};
-    sa.sa_handler = OnNexmonStopSignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
 
 void PrintCounts(const char* when, const NexmonCounts& c, uint64_t sent, uint64_t not_sent) {
   std::printf("viwid nexmon: %s%s, sent %llu, not sent %llu\n", when, c.Summary().c_str(),
@@ -99,14 +74,14 @@ int CmdNexmon(int argc, char** argv) {
               EndpointOr(p, eps.input).c_str());
   std::fflush(stdout);
 
-  StopSignals signals;
-  g_nexmon_stop = 0;
+  // SIGINT/SIGTERM end the receive loop at once (the poll is interrupted).
+  InstallStopSignals();
   std::vector<uint8_t> datagram;
   std::vector<v1::CsiPacket> packets;
   uint64_t sent = 0, not_sent = 0;
   int64_t t = 0, next_stats = 0;
   const int64_t stats_ns = static_cast<int64_t>(stats_s * 1e9);
-  while (!g_nexmon_stop) {
+  while (!StopRequested()) {
     packets.clear();
     if (udp.Receive(100, &datagram, &t)) {
       assembler.AddPayload(datagram.data(), datagram.size(), t, chip, &packets);
