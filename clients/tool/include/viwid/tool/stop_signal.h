@@ -1,5 +1,5 @@
 // SIGINT/SIGTERM as a request to stop, for the commands that run until told
-// (record, view): they finish their files and sockets properly instead of
+// (record, view, nexmon): they finish their files and sockets properly instead of
 // dying mid-write.
 #pragma once
 
