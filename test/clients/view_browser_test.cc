@@ -166,6 +166,9 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   ASSERT_TRUE(WaitFor(
       [&] { return browser.Text("status").value_or("").find("received") != std::string::npos; },
       std::chrono::seconds(10)));
+  // The turn self-check's overall verdict (Status.turn_consistency) is in it.
+  EXPECT_NE(browser.Text("status").value_or("").find("turn check"), std::string::npos)
+      << browser.Text("status").value_or("");
 
   // Replay at 8x real time (~12 s), so the page sees the run unfold.
   std::atomic<int> replay_rc{-1};

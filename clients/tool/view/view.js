@@ -402,17 +402,35 @@ function fillPanels(s) {
 
   const ab = $('ap-table').tBodies[0];
   ab.replaceChildren();
+  const turns = {};
+  const tc = model.status && model.status.turn_consistency;
+  for (const f of (tc && tc.aps) || []) turns[f.ap_id] = f;
   for (const a of [...aps].sort((p, q) => (p.id < q.id ? -1 : 1))) {
     const e = a.cov ? ellipseOf(a.cov) : null;
     const placed = a.state !== 'buffering';
+    const t = turns[a.id];
     const tr = row([a.id, a.state, placed ? text(a.x) : '-', placed ? text(a.y) : '-',
-                    e && placed ? text(e.r1) : '-', a.accepted, a.gated], a.state);
+                    e && placed ? text(e.r1) : '-', a.accepted, a.gated,
+                    t ? turnLabel(t.verdict) : '-'], a.state);
     if (a.accepted + a.gated > 0 && a.gated / (a.accepted + a.gated) > 0.3) {
       tr.cells[6].className = 'bad';  // a misbehaving AP: most of its bearings refused
+    }
+    if (t) {
+      tr.cells[7].title = `${t.turns || 0} turns, median ratio ${text(t.median_ratio)} (1 = right)`;
+      if (turnIsBad(t.verdict)) tr.cells[7].className = 'bad';
     }
     ab.appendChild(tr);
   }
   fillStatus();
+}
+
+// The turn self-check's verdicts (Status.turn_consistency), short.
+function turnLabel(verdict) {
+  return {consistent: 'ok', not_enough_turns: '–', moves_with_yaw: 'mirror',
+          wrong_amount: 'amount', inconsistent: 'bad'}[verdict] || verdict || '-';
+}
+function turnIsBad(verdict) {
+  return verdict === 'moves_with_yaw' || verdict === 'wrong_amount' || verdict === 'inconsistent';
 }
 
 function fillStatus() {
@@ -449,6 +467,12 @@ function fillStatus() {
   const c = st.counters || {};
   const gated = c['estimator/bearings_gated_total'], acc = c['estimator/bearings_accepted_total'];
   if (acc !== undefined) add('bearings', `${acc} accepted, ${gated || 0} gated`);
+  const tc = st.turn_consistency;
+  if (tc && tc.overall) {
+    const v = tc.overall.verdict;
+    add('turn check', `${v || '?'} (${tc.overall.turns || 0} turns)` +
+        (tc.likely_cause ? `: ${tc.likely_cause}` : ''), turnIsBad(v));
+  }
   el.replaceChildren(dl);
 }
 
