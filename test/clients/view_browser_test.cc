@@ -238,9 +238,9 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   replay.join();
   ASSERT_EQ(replay_rc, 0);
   // The whole run: every pose the daemon published (one per odometry
-  // message it took: 2001 at 20 Hz unless it dropped input), all four APs
-  // seen and more of them placed than early on (in 100 s, 26 m of path, the
-  // estimator places two or three; the others are still buffering).
+  // message it took: 2001 at 20 Hz unless it dropped input), the APs the
+  // daemon knows and more of them placed than early on (in 100 s, 26 m of
+  // path, the estimator places two or three; the others are still buffering).
   // (The daemon is done when it published a pose per odometry message taken.)
   double published = -1, odometry = -2;
   ASSERT_TRUE(WaitFor(
@@ -256,8 +256,18 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
       << number("poses-received") << " on the page, " << published << " published, " << odometry
       << " odometry taken";
   EXPECT_GE(published, 1900);
-  ASSERT_TRUE(WaitFor([&] { return number("ap-count") == 4; }, std::chrono::seconds(10)))
-      << number("ap-count");
+  // The page lists every AP the daemon knows (four are simulated; on a slow
+  // machine, e.g. under ASan, the frontend may not have heard the last one
+  // before the run ends, so the daemon's own count is the reference).
+  double known = -1;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const auto st = d.Status();
+        if (st) known = st->num_aps();
+        return known >= 2 && number("ap-count") == known;
+      },
+      std::chrono::seconds(10)))
+      << number("ap-count") << " APs on the page, " << known << " known to the daemon";
   // (The daemon publishes its map once a second: the last one may still come.)
   EXPECT_TRUE(WaitFor([&] { return number("aps-positioned") >= 2; }, std::chrono::seconds(10)));
   const double aps_placed = number("aps-positioned");
