@@ -30,6 +30,11 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # clients/python and the plots of the evaluation tools.
   python3 python3-zmq python3-protobuf python3-numpy python3-matplotlib
+  # `viwid import --rosbag` (its reader, clients/python/viwid/rosbag_import.py)
+  # and test/clients/python/rosbag_import_test.py, which writes bags: ROS 1's
+  # rosbag (pulls genpy, which builds message classes from a bag's embedded
+  # definitions, so no rf_msgs/nav_msgs package is needed).
+  python3-rosbag
   # test/clients/view_browser_test: a real browser (headless) loads
   # `viwid view`'s page.
   chromium

@@ -9,7 +9,8 @@ set(VIWID_PY_PACKAGE_SRCS
   viwid/endpoints.py
   viwid/keys.py
   viwid/poses.py
-  viwid/recording.py)
+  viwid/recording.py
+  viwid/rosbag_import.py)
 set(VIWID_PY_PACKAGE_OUT)
 foreach(f ${VIWID_PY_PACKAGE_SRCS})
   set(out ${CMAKE_BINARY_DIR}/python/${f})

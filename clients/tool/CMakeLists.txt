@@ -2,15 +2,27 @@
 # in viwid_tool_core (a static library the tests link); main.cc only calls
 # RunCommand.
 
-# The plot script, compiled in as a string (no data file to install or find).
-set(VIWID_PLOT_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/plots/viwid_plots.py)
+# Python scripts compiled in as strings (no data file to install or find):
+# `viwid_embed_script(<out.cc> <script.py> <C++ constant>)`.
+function(viwid_embed_script out script name)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${script} -DOUT=${out} -DNAME=${name}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
+    DEPENDS ${script} ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
+    COMMENT "Embedding ${script}"
+    VERBATIM)
+endfunction()
+
+# The plot script of `viwid eval --plots`.
 set(VIWID_PLOT_CC ${CMAKE_CURRENT_BINARY_DIR}/plot_script.cc)
-add_custom_command(OUTPUT ${VIWID_PLOT_CC}
-  COMMAND ${CMAKE_COMMAND} -DIN=${VIWID_PLOT_SCRIPT} -DOUT=${VIWID_PLOT_CC}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
-  DEPENDS ${VIWID_PLOT_SCRIPT} ${CMAKE_CURRENT_SOURCE_DIR}/plots/embed.cmake
-  COMMENT "Embedding the plot script"
-  VERBATIM)
+viwid_embed_script(${VIWID_PLOT_CC} ${CMAKE_CURRENT_SOURCE_DIR}/plots/viwid_plots.py kPlotScript)
+# The rosbag reader of `viwid import --rosbag`: the Python client's module
+# viwid.rosbag_import (self-contained: it imports nothing else of the
+# package), so the tool runs it with Debian's python3 whether or not the
+# package is installed or on PYTHONPATH.
+set(VIWID_ROSBAG_CC ${CMAKE_CURRENT_BINARY_DIR}/rosbag_script.cc)
+viwid_embed_script(${VIWID_ROSBAG_CC} ${PROJECT_SOURCE_DIR}/clients/python/viwid/rosbag_import.py
+                   kRosbagScript)
 
 # The readers and writers of users' files (TUM, bearings CSV, AP CSV/JSON,
 # .npy/.npz): no sockets, no estimator, so the fuzz targets of test/fuzz build
@@ -58,13 +70,15 @@ add_library(viwid_tool_core STATIC
   src/offline_run.cc
   src/plots.cc
   src/progress.cc
+  src/rosbag_import.cc
   src/simulate.cc
   src/stop_signal.cc
   src/turn_report.cc
   src/view_http.cc
   src/view_page.cc
   src/view_state.cc
-  ${VIWID_PLOT_CC})
+  ${VIWID_PLOT_CC}
+  ${VIWID_ROSBAG_CC})
 target_include_directories(viwid_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_core
   PUBLIC viwid_tool_formats viwid_tool_logging viwid_client viwid_daemon viwid_io viwid_proto viwid_sim viwid_sim_csi viwid_csi Eigen3::Eigen

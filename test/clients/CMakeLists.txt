@@ -54,6 +54,15 @@ set_tests_properties(clients.python_client PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 90)
 
+# `viwid import --rosbag` on bags written by the test through Debian's
+# python3-rosbag (rosbag_import_test.py: odometry, CSI, frontend bearings, run, errors).
+add_test(NAME clients.rosbag_import
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/rosbag_import_test.py
+          $<TARGET_FILE:viwid>)
+set_tests_properties(clients.rosbag_import PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 120)
+
 # The Python client with CurveZMQ keys (written by the real `viwid keygen`).
 add_test(NAME clients.python_curve
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/curve_test.py $<TARGET_FILE:viwidd>

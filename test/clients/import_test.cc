@@ -117,6 +117,23 @@ TEST_F(ImportTest, AllThreeFormatsMergeIntoOneTimeOrderedRecording) {
   EXPECT_EQ(env[1].bearing().ap_mac(), "ap-2");   // 100.05
 }
 
+// Integer `t` (ns) in Unix time, as the rosbag import writes it: exact to the
+// nanosecond (a double holds such values only to 256 ns).
+TEST_F(ImportTest, IntegerNanosecondTimesInUnixTimeStayExact) {
+  const size_t p = 2, n = 52, m = 4;
+  std::vector<std::complex<float>> h(p * n * m, std::complex<float>(1.0f, 0.5f));
+  const std::vector<int64_t> t = {1700000000123456789, 1700000000123456791};
+  testing::WriteNpz(Path("ns.npz"),
+                    {{"H", MakeNpy("<c8", {p, n, m}, Bytes(h))},
+                     {"rssi", MakeNpy("<f8", {p}, Bytes(std::vector<double>{-50, -51}))},
+                     {"t", MakeNpy("<i8", {p}, Bytes(t))},
+                     {"chan", MakeNpy("<i8", {}, Bytes(std::vector<int64_t>{36}))}});
+  const std::vector<v1::CsiPacket> packets = ReadNpzCsi(Path("ns.npz"), NpzCsiOptions{}, nullptr);
+  ASSERT_EQ(packets.size(), 2u);
+  EXPECT_EQ(packets[0].timestamp_ns(), t[0]);
+  EXPECT_EQ(packets[1].timestamp_ns(), t[1]);
+}
+
 TEST_F(ImportTest, ReportsUnsortedInputAndSkippedPackets) {
   Write("o.tum", kTum);
   Write("b.csv", "t,ap_id,bearing_rad,rssi_dbm\n100.25,a,0.5,-48\n100.05,a,-1.0,-60\n");

@@ -1,6 +1,8 @@
-# Turns the plot script into a C++ source holding it as a string, so the tool
-# needs no installed data file to draw plots. Called with -DIN=... -DOUT=...
+# Turns a Python script into a C++ source holding it as a string, so the tool
+# needs no installed data file to run it (the plot script, the rosbag
+# reader). Called with -DIN=script.py -DOUT=file.cc -DNAME=kConstantName.
 file(READ ${IN} script)
-file(WRITE ${OUT} "// Generated from clients/tool/plots/viwid_plots.py; do not edit.\n"
-  "namespace viwid::tool {\nextern const char kPlotScript[];\n"
-  "const char kPlotScript[] = R\"viwid_plot(${script})viwid_plot\";\n}\n")
+get_filename_component(name ${IN} NAME)
+file(WRITE ${OUT} "// Generated from ${name}; do not edit.\n"
+  "namespace viwid::tool {\nextern const char ${NAME}[];\n"
+  "const char ${NAME}[] = R\"viwid_embed(${script})viwid_embed\";\n}\n")

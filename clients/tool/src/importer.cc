@@ -114,11 +114,17 @@ ImportReport Import(const ImportOptions& o) {
   v1::RecordingHeader header;
   header.set_producer(std::string("viwid import ") + io::Version());
   header.set_start_time_ns(EnvelopeTime(all.front()));
-  header.set_description(o.description.empty() ? "imported from " + o.odometry_tum : o.description);
-  (*header.mutable_metadata())["odometry"] = o.odometry_tum;
-  if (!o.bearings_csv.empty()) (*header.mutable_metadata())["bearings"] = o.bearings_csv;
-  for (size_t i = 0; i < o.csi_npz.size(); ++i) {
-    (*header.mutable_metadata())["csi_" + std::to_string(i)] = o.csi_npz[i];
+  const std::string source = o.rosbag.empty() ? o.odometry_tum : o.rosbag;
+  header.set_description(o.description.empty() ? "imported from " + source : o.description);
+  auto& md = *header.mutable_metadata();
+  if (o.rosbag.empty()) {
+    md["odometry"] = o.odometry_tum;
+  } else {
+    md["rosbag"] = o.rosbag;
+  }
+  if (!o.bearings_csv.empty()) md["bearings"] = o.bearings_csv;
+  for (size_t i = o.rosbag.empty() ? 0 : o.rosbag_csi_files; i < o.csi_npz.size(); ++i) {
+    md["csi_" + std::to_string(i)] = o.csi_npz[i];
   }
   io::RecordingWriter w;
   std::string error;

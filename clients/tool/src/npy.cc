@@ -146,14 +146,19 @@ double NpyArray::AsDouble(size_t i) const {
     case 'b':
     case 'u':
       return static_cast<double>(ReadLe(p, item_size));
-    case 'i': {
-      const uint64_t raw = ReadLe(p, item_size);
-      const int shift = static_cast<int>(64 - 8 * item_size);
-      return static_cast<double>(static_cast<int64_t>(raw << shift) >> shift);  // sign-extend
-    }
+    case 'i':
+      return static_cast<double>(AsInt64(i));
     default:
       return std::numeric_limits<double>::quiet_NaN();
   }
+}
+
+int64_t NpyArray::AsInt64(size_t i) const {
+  const char* p = data.data() + i * item_size;
+  const uint64_t raw = ReadLe(p, item_size);
+  if (kind != 'i') return static_cast<int64_t>(raw);
+  const int shift = static_cast<int>(64 - 8 * item_size);
+  return static_cast<int64_t>(raw << shift) >> shift;  // sign-extend
 }
 
 std::complex<double> NpyArray::AsComplex(size_t i) const {

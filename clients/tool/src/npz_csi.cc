@@ -147,7 +147,8 @@ std::vector<v1::CsiPacket> ReadNpzCsi(const std::string& path, const NpzCsiOptio
       throw InputError(where + ": time is not a positive number of " +
                        (t_is_ns ? "ns" : "seconds") + " within the int64 ns range");
     }
-    pkt.set_timestamp_ns(std::llround(t_ns));
+    // Integer ns exactly: through a double, Unix-time ns round to ~256 ns.
+    pkt.set_timestamp_ns(t_is_ns ? t.AsInt64(p) : std::llround(t_ns));
     std::string id = options.ap_id;
     if (id.empty() && mac) {
       if (mac->is_numeric()) throw InputError(path + ": 'mac' must be a string array");

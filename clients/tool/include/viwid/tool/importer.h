@@ -22,6 +22,10 @@ struct ImportOptions {
   v1::OdometrySource odometry_source = v1::ODOMETRY_SOURCE_OTHER;
   std::string output;  // the recording to write
   std::string description;
+  // Set by --rosbag: the bag that odometry_tum and the first rosbag_csi_files
+  // of csi_npz (temporary files) came from; the header names the bag instead.
+  std::string rosbag;
+  size_t rosbag_csi_files = 0;
 };
 
 struct ImportReport {

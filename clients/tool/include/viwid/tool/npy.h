@@ -27,6 +27,10 @@ struct NpyArray {
   // Element i converted (numeric kinds; c returns the real part for AsDouble).
   double AsDouble(size_t i) const;
   std::complex<double> AsComplex(size_t i) const;
+  // Element i of an integer (i, u, b) array, exactly (AsDouble rounds beyond
+  // 2^53: Unix-time nanoseconds to ~256 ns); u8 values above INT64_MAX wrap,
+  // so callers check the range with AsDouble first.
+  int64_t AsInt64(size_t i) const;
   // Element i of a string array (S or U; U limited to ASCII, else '?').
   std::string AsString(size_t i) const;
   bool is_numeric() const { return kind != 'S' && kind != 'U'; }
