@@ -29,8 +29,9 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser")
 # The Python client needs these; the daemon and the tool do not.
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3, python3-zmq, python3-protobuf")
-# Building against the client library needs the headers of what it links.
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libprotobuf-dev, libzmq3-dev, cppzmq-dev")
+# Building against the client library needs the headers of what it links;
+# `viwid import --rosbag` needs python3-rosbag.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libprotobuf-dev, libzmq3-dev, cppzmq-dev, python3-rosbag")
 
 # The configuration is a conffile: dpkg keeps local edits over upgrades and
 # removes it only on purge.

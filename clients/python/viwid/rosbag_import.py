@@ -166,7 +166,8 @@ def csi_of(msg, np):
         return None
     re = np.asarray(msg.csi_real, dtype=np.float64).reshape(shape, order="F")
     im = np.asarray(msg.csi_imag, dtype=np.float64).reshape(shape, order="F")
-    return (re + 1j * im).astype(np.complex64)
+    # C order: numpy would keep the Fortran layout, which `viwid import` refuses.
+    return (re + 1j * im).astype(np.complex64, order="C")
 
 
 def write_csi(bag, topics, out_dir, counts):
@@ -188,7 +189,7 @@ def write_csi(bag, topics, out_dir, counts):
     for i, (key, (hs, ts, rssi)) in enumerate(sorted(groups.items(), key=lambda kv: kv[0][:3])):
         mac, chan, bw, _ = key
         path = os.path.join(out_dir, "csi-%d.npz" % i)
-        np.savez(path, H=np.stack(hs), t=np.asarray(ts, dtype=np.int64),
+        np.savez(path, H=np.ascontiguousarray(np.stack(hs)), t=np.asarray(ts, dtype=np.int64),
                  rssi=np.asarray(rssi, dtype=np.float64), mac=np.asarray([mac]),
                  chan=np.asarray([chan], dtype=np.int64), bw=np.asarray([bw], dtype=np.int64))
         files.append((path, len(ts), mac, chan, bw))

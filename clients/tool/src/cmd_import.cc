@@ -6,6 +6,7 @@
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/convert.h"
+#include "viwid/tool/errors.h"
 #include "viwid/tool/importer.h"
 #include "viwid/tool/rosbag_import.h"
 
@@ -111,7 +112,13 @@ int CmdImport(int argc, char** argv) {
       throw UsageError("--csi-bandwidth must be 20, 40 or 80");
     }
   }
-  const ImportReport r = Import(o);
+  ImportReport r;
+  try {
+    r = Import(o);
+  } catch (const InputError& e) {
+    if (!bag_dir) throw;
+    throw InputError(NameTheBag(e.what(), bag_dir->path() + "/", o.rosbag));
+  }
   for (const std::string& w : r.warnings) {
     std::cerr << "viwid import: warning: "
               << (bag_dir ? NameTheBag(w, bag_dir->path() + "/", o.rosbag) : w) << "\n";

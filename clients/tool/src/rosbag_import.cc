@@ -52,8 +52,7 @@ TempDir::TempDir(const std::string& prefix) {
   const char* tmp = std::getenv("TMPDIR");
   std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/" + prefix + "XXXXXX";
   if (::mkdtemp(templ.data()) == nullptr) {
-    throw InputError("cannot create a temporary directory " + templ + ": " +
-                     std::strerror(errno));
+    throw InputError("cannot create a temporary directory " + templ + ": " + std::strerror(errno));
   }
   path_ = templ;
 }

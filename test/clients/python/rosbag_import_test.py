@@ -308,6 +308,29 @@ class RosbagImportTest(unittest.TestCase):
         self.assertEqual(len(got), len(csi))
         self.assertEqual(len(got), 2160)
 
+    def test_an_unknown_csi_layout_names_the_bag_and_leaves_no_temporary_files(self):
+        bag, rec = self.path("odd_layout.bag"), self.path("odd_layout.viwidrec")
+        with rosbag.Bag(bag, "w") as b:
+            for i in range(3):
+                m = PoseStamped()
+                m.header.stamp = stamp(t_ns_at(i))
+                m.pose.orientation.w = 1.0
+                b.write("/pose", m, t=m.header.stamp)
+            w = Wifi()
+            w.header.stamp, w.txmac, w.chan, w.bw = stamp(t_ns_at(1)), b"\x02\0\0\0\0\x0c", 36, 20
+            w.n_sub, w.n_rows, w.n_cols = 60, 4, 1
+            w.csi_real = w.csi_imag = [1.0] * 240
+            b.write("/csi", w, t=w.header.stamp)
+        tmp = self.path("tmp")
+        os.mkdir(tmp)
+        r = viwid("import", "--rosbag", bag, "--output", rec, check=False,
+                  env=dict(os.environ, TMPDIR=tmp))
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(bag + ":csi-0.npz: 60 subcarriers is not a known layout", r.stderr)
+        self.assertNotIn(tmp, r.stderr)
+        self.assertEqual(os.listdir(tmp), [])
+        self.assertFalse(os.path.exists(rec))
+
     def test_a_damaged_bag_is_refused_clearly(self):
         cut, junk = self.path("cut.bag"), self.path("junk.bag")
         with open(self.bag, "rb") as f:
