@@ -72,7 +72,7 @@ def list_topics(bag, out=sys.stdout):
         kind, count = topics[name]
         use = ("--csi-topic" if kind == WIFI_TYPE
                else "--odometry-topic" if kind in ODOMETRY_TYPES else "")
-        print("%-*s  %-28s %8d  %s" % (width, name, kind, count, use), file=out)
+        print(("%-*s  %-28s %8d  %s" % (width, name, kind, count, use)).rstrip(), file=out)
 
 
 def _check_topic(topics, name, types, flag):
