@@ -115,15 +115,16 @@ def set_pose(p, x, y, yaw):
     p.orientation.z, p.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
 
 
-def write_bag(path, odometry="odometry", bad_csi_every=0):
+def write_bag(path, odometry="odometry", bad_csi_every=0, compression="none", unstamped_csi=False):
     """The scene as a bag: /odom (nav_msgs/Odometry) or /pose
     (geometry_msgs/PoseStamped), /wifi/csi (rf_msgs/Wifi, one packet per AP
     per odometry step, 10 ms after it), /chatter (std_msgs/String).
-    bad_csi_every = k: every k-th CSI message's arrays are one value short.
+    bad_csi_every = k: every k-th CSI message's arrays are one value short;
+    unstamped_csi: the CSI's header stamps are 0 (the bag's time is the same).
     Returns (poses [(t_ns, x, y, yaw)], csi [(t_ns, mac, H)])."""
     rng = np.random.default_rng(7)
     poses, csi = [], []
-    with rosbag.Bag(path, "w") as bag:
+    with rosbag.Bag(path, "w", compression=compression) as bag:
         bag.write("/chatter", String(data="hello"), t=stamp(T0_NS))
         for i in range(DURATION_S * RATE_HZ):
             t = t_ns_at(i)
@@ -145,7 +146,8 @@ def write_bag(path, odometry="odometry", bad_csi_every=0):
                 tc = t + 10_000_000 + k * 1_000_000
                 h = plane_wave_csi(math.atan2(ay - y, ax - x) - yaw, rng)
                 w = Wifi()
-                w.header.seq, w.header.stamp = i * len(APS) + k, stamp(tc)
+                w.header.seq = i * len(APS) + k
+                w.header.stamp = stamp(0 if unstamped_csi else tc)
                 w.ap_id, w.txmac = 0, bytes(int(b, 16) for b in mac.split(":"))
                 w.chan, w.bw, w.rssi, w.seq_num = CHANNEL, 20, -50 - k, i
                 w.n_sub, w.n_rows, w.n_cols = h.shape
@@ -220,7 +222,7 @@ class RosbagImportTest(unittest.TestCase):
 
     def test_odometry_from_geometry_msgs_pose_stamped_is_the_bags(self):
         bag = self.path("pose.bag")
-        write_bag(bag, odometry="pose")
+        write_bag(bag, odometry="pose", compression="bz2")  # and a compressed bag
         rec = self.path("pose.viwidrec")
         viwid("import", "--rosbag", bag, "--output", rec)
         self.check_odometry(read_recording(rec)[1])
@@ -298,6 +300,27 @@ class RosbagImportTest(unittest.TestCase):
         self.assertIn("holds std_msgs/String, not nav_msgs/Odometry or geometry_msgs/PoseStamped",
                       r.stderr)
         self.assertFalse(os.path.exists(rec))
+
+    def test_unstamped_csi_takes_the_bags_time_and_is_counted(self):
+        bag, rec = self.path("unstamped.bag"), self.path("unstamped.viwidrec")
+        _, csi = write_bag(bag, unstamped_csi=True)
+        r = viwid("import", "--rosbag", bag, "--output", rec)
+        self.assertIn("2400 message(s) with a header stamp of 0: the bag's receive time used",
+                      r.stderr)
+        got = [e.csi for e in read_recording(rec)[1] if e.WhichOneof("payload") == "csi"]
+        self.assertEqual([c.timestamp_ns for c in got], [t for t, _, _ in csi])
+
+    def test_several_odometry_topics_need_a_choice(self):
+        bag, rec = self.path("two_odometry.bag"), self.path("two_odometry.viwidrec")
+        with rosbag.Bag(bag, "w") as b:
+            for topic, cls in (("/odom", Odometry), ("/pose", PoseStamped)):
+                m = cls()
+                m.header.stamp = stamp(T0_NS)
+                b.write(topic, m, t=m.header.stamp)
+        r = viwid("import", "--rosbag", bag, "--output", rec, check=False)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("several odometry topics (/odom, /pose): choose one with --odometry-topic",
+                      r.stderr)
 
     def test_malformed_csi_messages_are_skipped_and_counted(self):
         bag, rec = self.path("bad_csi.bag"), self.path("bad_csi.viwidrec")
