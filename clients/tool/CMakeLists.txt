@@ -25,20 +25,24 @@ viwid_embed_script(${VIWID_ROSBAG_CC} ${PROJECT_SOURCE_DIR}/clients/python/viwid
                    kRosbagScript)
 
 # The readers and writers of users' files (TUM, bearings CSV, AP CSV/JSON,
-# .npy/.npz): no sockets, no estimator, so the fuzz targets of test/fuzz build
-# them alone.
+# .npy/.npz, nexmon_csi frames and pcaps): no sockets, no estimator, so the
+# fuzz targets of test/fuzz build them alone.
 add_library(viwid_tool_formats STATIC
   src/ap_map_io.cc
   src/bearings_csv.cc
   src/json.cc
+  src/nexmon_assembler.cc
+  src/nexmon_frame.cc
+  src/nexmon_pcap.cc
   src/npy.cc
   src/npz.cc
   src/npz_csi.cc
   src/text.cc
-  src/tum.cc)
+  src/tum.cc
+  src/udp_payload.cc)
 target_include_directories(viwid_tool_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(viwid_tool_formats PUBLIC viwid_io viwid_proto Eigen3::Eigen
-                      PRIVATE PkgConfig::LIBZIP viwid_warnings)
+                      PRIVATE PkgConfig::LIBZIP PkgConfig::PCAP viwid_warnings)
 
 # glog set up for executables that print user output: library messages
 # counted, not printed (include/viwid/tool/logging.h). The bench tools link it
@@ -54,6 +58,7 @@ add_library(viwid_tool_core STATIC
   src/cmd_import.cc
   src/cmd_keygen.cc
   src/cmd_map.cc
+  src/cmd_nexmon.cc
   src/cmd_record.cc
   src/cmd_replay.cc
   src/cmd_run.cc
@@ -67,6 +72,7 @@ add_library(viwid_tool_core STATIC
   src/eval_report.cc
   src/flow_control.cc
   src/importer.cc
+  src/nexmon_flags.cc
   src/offline_run.cc
   src/plots.cc
   src/progress.cc
@@ -74,6 +80,7 @@ add_library(viwid_tool_core STATIC
   src/simulate.cc
   src/stop_signal.cc
   src/turn_report.cc
+  src/udp_listener.cc
   src/view_http.cc
   src/view_page.cc
   src/view_state.cc

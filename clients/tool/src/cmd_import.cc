@@ -1,4 +1,5 @@
-// viwid import --odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R
+// viwid import --odometry O.tum [--bearings B.csv] [--csi F.npz ...] [--nexmon-pcap F.pcap ...]
+//              --output R
 // viwid import --rosbag B.bag [--csi-topic T ...] [--odometry-topic T] --output R
 #include <iostream>
 #include <optional>
@@ -8,6 +9,7 @@
 #include "viwid/tool/convert.h"
 #include "viwid/tool/errors.h"
 #include "viwid/tool/importer.h"
+#include "viwid/tool/nexmon_flags.h"
 #include "viwid/tool/rosbag_import.h"
 
 namespace viwid::tool {
@@ -27,7 +29,8 @@ std::string NameTheBag(std::string text, const std::string& dir, const std::stri
 
 int CmdImport(int argc, char** argv) {
   ArgParser p("import",
-              "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] --output R\n"
+              "--odometry O.tum [--bearings B.csv] [--csi F.npz ...] [--nexmon-pcap F.pcap ...] "
+              "--output R\n"
               "       viwid import --rosbag B.bag [--csi-topic T ...] [--odometry-topic T] "
               "--output R\n"
               "       viwid import --rosbag B.bag --list-topics",
@@ -37,6 +40,9 @@ int CmdImport(int argc, char** argv) {
               "            (any order; azimuth of the AP in the array frame, counter-clockwise\n"
               "            from the array's +x) and optionally front_back_ambiguous (0/1)\n"
               "  csi       WiROS-style .npz with H [packets, subcarriers, rx, tx], rssi, t\n"
+              "  nexmon    tcpdump captures of nexmon_csi's UDP frames (port 5500): one CSI\n"
+              "            packet per WiFi frame, its cores and streams assembled (the masks\n"
+              "            given to makecsiparams -C / -N), the AP named by its MAC\n"
               "  rosbag    a ROS 1 bag: rf_msgs/Wifi CSI and nav_msgs/Odometry or\n"
               "            geometry_msgs/PoseStamped odometry (header stamps); needs\n"
               "            Debian's python3-rosbag\n"
@@ -55,6 +61,9 @@ int CmdImport(int argc, char** argv) {
             "every bearing of B.csv is front/back ambiguous (a linear array: the true "
             "direction may be pi - azimuth), whatever its front_back_ambiguous column says");
   p.AddMultiOption("csi", "F.npz", "raw CSI archive(s)");
+  p.AddMultiOption("nexmon-pcap", "F.pcap", "nexmon_csi capture(s) (pcap or pcapng)");
+  AddNexmonOptions(p, "nexmon-");
+  p.AddOption("nexmon-port", "PORT", "UDP port of the frames", "5500");
   p.AddOption("output", "R", "the recording to write (required)");
   p.AddOption("odometry-source", "KIND", "vio, lio, wheel or other", "other");
   p.AddOption("csi-ap", "ID", "AP identity for the CSI (default: the file's 'mac', else its name)");
@@ -112,6 +121,9 @@ int CmdImport(int argc, char** argv) {
       throw UsageError("--csi-bandwidth must be 20, 40 or 80");
     }
   }
+  o.nexmon_pcap = p.GetAll("nexmon-pcap");
+  o.nexmon.chip = NexmonOptionsFrom(p, "nexmon-", &o.nexmon.assembly);
+  o.nexmon.udp_port = static_cast<uint16_t>(p.GetInt("nexmon-port", 1, 65535));
   ImportReport r;
   try {
     r = Import(o);
