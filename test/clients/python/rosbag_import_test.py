@@ -74,7 +74,7 @@ DURATION_S = 60
 RADIUS_M = 1.5
 TURN_RAD_S = 0.25
 APS = {"02:00:00:00:00:0a": (3.0, 1.0), "02:00:00:00:00:0b": (-2.5, 2.5)}
-CHANNEL, F_CENTER_HZ = 36, 5.18e9
+CHANNEL, F_CENTER_HZ, BW = 36, 5.18e9, 20
 # VHT20 data tones: -28..28 without 0 and the pilots +-7, +-21.
 TONES = [k for k in range(-28, 29) if k not in (0, 7, -7, 21, -21)]
 H = 0.0095  # SQUARE_19MM, antenna m at (x, y): 0 (+h,+h), 1 (-h,+h), 2 (-h,-h), 3 (+h,-h)
@@ -149,7 +149,7 @@ def write_bag(path, odometry="odometry", bad_csi_every=0, compression="none", un
                 w.header.seq = i * len(APS) + k
                 w.header.stamp = stamp(0 if unstamped_csi else tc)
                 w.ap_id, w.txmac = 0, bytes(int(b, 16) for b in mac.split(":"))
-                w.chan, w.bw, w.rssi, w.seq_num = CHANNEL, 20, -50 - k, i
+                w.chan, w.bw, w.rssi, w.seq_num = CHANNEL, BW, -50 - k, i
                 w.n_sub, w.n_rows, w.n_cols = h.shape
                 # WiROS's Fortran order: subcarrier fastest, then rx, then tx.
                 w.csi_real = h.real.flatten(order="F").tolist()
