@@ -156,6 +156,19 @@ def mac_of(msg):
     return "ap%d" % int(msg.ap_id)
 
 
+# What the reader uses of rf_msgs/Wifi; a bag from another version of the
+# message without one of them is refused naming it.
+WIFI_FIELDS = ("header", "ap_id", "txmac", "chan", "n_sub", "n_rows", "n_cols", "bw", "rssi",
+               "csi_real", "csi_imag")
+
+
+def check_wifi_fields(msg, topic):
+    missing = [f for f in WIFI_FIELDS if not hasattr(msg, f)]
+    if missing:
+        raise BagError("%s: this rf_msgs/Wifi has no field %s (another version of rf_msgs?)"
+                       % (topic, ", ".join(missing)))
+
+
 def csi_of(msg, np):
     """H [n_sub, n_rows, n_cols] of one message, or None if its arrays do not
     match its dimensions. WiROS stores csi_real/csi_imag in Fortran order
@@ -175,7 +188,8 @@ def write_csi(bag, topics, out_dir, counts):
     [(file, packets)]."""
     import numpy as np
     groups = {}
-    for _, msg, t in bag.read_messages(topics=topics):
+    for topic, msg, t in bag.read_messages(topics=topics):
+        check_wifi_fields(msg, topic)
         h = csi_of(msg, np)
         if h is None:
             counts["bad_csi"] = counts.get("bad_csi", 0) + 1

@@ -310,6 +310,22 @@ class RosbagImportTest(unittest.TestCase):
         got = [e.csi for e in read_recording(rec)[1] if e.WhichOneof("payload") == "csi"]
         self.assertEqual([c.timestamp_ns for c in got], [t for t, _, _ in csi])
 
+    def test_another_rf_msgs_version_without_a_field_is_refused_naming_it(self):
+        bag, rec = self.path("old_wifi.bag"), self.path("old_wifi.viwidrec")
+        old = message_class("rf_msgs/Wifi", WIFI_DEF.replace("uint8 n_cols\n", ""))
+        with rosbag.Bag(bag, "w") as b:
+            m = PoseStamped()
+            m.header.stamp = stamp(T0_NS)
+            m.pose.orientation.w = 1.0
+            b.write("/pose", m, t=m.header.stamp)
+            w = old()
+            w.header.stamp = stamp(T0_NS)
+            b.write("/csi", w, t=w.header.stamp)
+        r = viwid("import", "--rosbag", bag, "--output", rec, check=False)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("/csi: this rf_msgs/Wifi has no field n_cols (another version of rf_msgs?)",
+                      r.stderr)
+
     def test_several_odometry_topics_need_a_choice(self):
         bag, rec = self.path("two_odometry.bag"), self.path("two_odometry.viwidrec")
         with rosbag.Bag(bag, "w") as b:
