@@ -185,7 +185,7 @@ def csi_of(msg, np):
 
 def write_csi(bag, topics, out_dir, counts):
     """One .npz per (transmitter, channel, bandwidth, CSI shape); returns
-    [(file, packets)]."""
+    [(file, packets, mac, chan, bw)]."""
     import numpy as np
     groups = {}
     for topic, msg, t in bag.read_messages(topics=topics):
