@@ -30,6 +30,21 @@
 namespace viwid::tool {
 namespace {
 
+// The replay's speed over real time. A sanitizer build of viwidd is several
+// times slower; at 8x its frontend falls behind and places fewer APs in the
+// 100 s run than the test needs, so it gets the data at 3x.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr const char* kReplaySpeed = "3";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr const char* kReplaySpeed = "3";
+#else
+constexpr const char* kReplaySpeed = "8";
+#endif
+#else
+constexpr const char* kReplaySpeed = "8";
+#endif
+
 using testing::ConnectLoopback;
 using testing::HeadlessBrowser;
 using testing::ReadFor;
@@ -170,10 +185,10 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
   EXPECT_NE(browser.Text("status").value_or("").find("turn check"), std::string::npos)
       << browser.Text("status").value_or("");
 
-  // Replay at 8x real time (~12 s), so the page sees the run unfold.
+  // Replay faster than real time (8x: ~12 s), so the page sees the run unfold.
   std::atomic<int> replay_rc{-1};
   std::thread replay([&] {
-    replay_rc = Viwid({"replay", rec, "--speed", "8", "--runtime-dir", d.runtime_dir()});
+    replay_rc = Viwid({"replay", rec, "--speed", kReplaySpeed, "--runtime-dir", d.runtime_dir()});
   });
   const auto number = [&](const char* id) { return browser.Number(id).value_or(-1); };
   ASSERT_TRUE(WaitFor([&] { return number("poses-received") > 50; }, std::chrono::seconds(20)));
@@ -268,8 +283,18 @@ TEST(ViewInBrowser, LiveDaemonThenItsRecording) {
       },
       std::chrono::seconds(10)))
       << number("ap-count") << " APs on the page, " << known << " known to the daemon";
-  // (The daemon publishes its map once a second: the last one may still come.)
-  EXPECT_TRUE(WaitFor([&] { return number("aps-positioned") >= 2; }, std::chrono::seconds(10)));
+  // The page shows the APs with a position that the daemon's map has, at
+  // least one (normally two or three; a sanitizer build places fewer in
+  // this short run). The daemon publishes its map once a second: the last
+  // one may still come.
+  int positioned = -1;
+  EXPECT_TRUE(WaitFor(
+      [&] {
+        if (const auto map = d.GetMap()) positioned = daemon::testing::CountPositioned(*map);
+        return positioned >= 1 && number("aps-positioned") == positioned;
+      },
+      std::chrono::seconds(10)))
+      << number("aps-positioned") << " placed on the page, " << positioned << " in the map";
   const double aps_placed = number("aps-positioned");
   EXPECT_GT(aps_placed, aps1);
   EXPECT_EQ(browser.Text("page-error").value_or("?"), "");
