@@ -87,8 +87,7 @@ double g_surveyed_sigma_m = 0.0;  // --surveyed-map (0: none)
 // The run's true APs as a map file (what `viwid map save` writes), each with
 // an isotropic σ: a surveyed map for `viwid run --map-input`.
 void WriteSurveyedMap(const BenchRun& run, double sigma_m, const std::string& path) {
-  viwid::v1::MapFile file;
-  file.set_format_version(1);
+  viwid::v1::MapFile file;  // EncodeMapFile sets the format version
   file.mutable_map()->set_frame_id("map");
   for (const viwid::tool::ApPosition& a : run.aps) {
     viwid::v1::ApEstimate* e = file.mutable_map()->add_aps();
