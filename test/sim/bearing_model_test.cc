@@ -101,8 +101,10 @@ TEST(BearingModelTest, LinearArrayDegradesNearEndFireAndOneApMirrors) {
     } else {
       ASSERT_LE(std::abs(b.azimuth_rad), M_PI / 2 + 1e-12);  // the front branch
     }
-    // Either branch is the report; the error is against the folded truth.
-    ASSERT_NEAR(WrapAngle(b.azimuth_rad - FoldFront(b.true_azimuth_rad) - b.error_rad), 0.0, 1e-9);
+    // Either branch is the report; the error is against the reference: the
+    // folded truth compressed by the elevation (the cone angle).
+    ASSERT_LE(std::abs(b.reference_rad), folded + 1e-12);
+    ASSERT_NEAR(WrapAngle(b.azimuth_rad - b.reference_rad - b.error_rad), 0.0, 1e-9);
   }
   EXPECT_GT(mirrored, 100u);
 }
@@ -117,7 +119,7 @@ TEST(BearingModelTest, ProcessIsCorrelatedAndHasBias) {
   auto no_walls = [] { return std::vector<std::pair<int, double>>{}; };
   for (int k = 0; k < 20000; ++k) {
     EXPECT_EQ(p.Advance(k / 12.0, 1.0, no_walls), -1);
-    e.push_back(p.Emit(0.5, std::nan("")).error);
+    e.push_back(p.Emit(0.5, 0.5, std::nan("")).error);
   }
   double mean = 0;
   for (double v : e) mean += v;
@@ -147,9 +149,9 @@ TEST(BearingModelTest, ReflectionStretchFollowsTheWall) {
   const int w = p.Advance(0.0, 1.0, [&] { return walls; });  // bad from the first update
   ASSERT_TRUE(w == 3 || w == 5);
   const double off = (w == 3 ? 0.6 : -1.5);
-  const double e1 = p.Emit(0.0, off).error;
+  const double e1 = p.Emit(0.0, 0.0, off).error;
   ASSERT_EQ(p.Advance(0.1, 1.0, [&] { return walls; }), w);
-  const double e2 = p.Emit(0.0, 1.2 * off).error;
+  const double e2 = p.Emit(0.0, 0.0, 1.2 * off).error;
   // The offset is β · (image offset) with a fixed β in [0.3, 1]: it scales with the geometry.
   EXPECT_NEAR(e2 / e1, 1.2, 1e-9);
   EXPECT_GE(e1 / off, 0.3 - 1e-12);

@@ -44,6 +44,29 @@ TEST(ScenarioTest, OdometryKindDoesNotChangePathOrBearings) {
   }
 }
 
+TEST(ScenarioTest, LinearArrayReportsTheConeAngle) {
+  // A linear array measures cos(elevation)·sin(azimuth): its reference is
+  // the cone angle, nearer broadside than the folded azimuth for the APs on
+  // the ceiling, and the error is against it.
+  EXPECT_NEAR(ConeAngleInArray(Eigen::Isometry3d::Identity(), Eigen::Vector3d(2.0, 2.0 * std::sqrt(3.0), 2.5)) *
+                  180.0 / M_PI,
+              47.26, 0.01);
+  ScenarioConfig c = Short(OdometryKind::kVioLike, 2);
+  c.SetArray(ArrayKind::kLinear);
+  const SimulatedRun run = Simulate(c);
+  size_t compressed = 0;
+  for (const SimulatedBearing& b : run.bearings) {
+    const Eigen::Isometry3d world_T_array = run.trajectory.PoseAt(b.t_ns) * c.array.body_T_array;
+    const Eigen::Vector3d p =
+        world_T_array.inverse() * run.aps[static_cast<size_t>(b.ap_index)].position;
+    const double cos_elevation = std::hypot(p.x(), p.y()) / p.norm();
+    ASSERT_NEAR(std::sin(b.reference_rad), cos_elevation * std::sin(b.true_azimuth_rad), 1e-9);
+    ASSERT_NEAR(WrapAngle(b.azimuth_rad - b.reference_rad - b.error_rad), 0.0, 1e-9);
+    compressed += std::abs(FoldFront(b.true_azimuth_rad)) - std::abs(b.reference_rad) > 5.0 * M_PI / 180.0;
+  }
+  EXPECT_GT(compressed, run.bearings.size() / 50);
+}
+
 TEST(ScenarioTest, ArrayKindChangesOnlyTheLinearArraysOwnErrors) {
   // Square vs linear on one seed is a paired comparison: the linear array's
   // extra draws (end-fire AR(1), mirror runs) come from their own stream, so

@@ -72,7 +72,7 @@ void BearingErrorProcess::PickWall(const std::vector<std::pair<int, double>>& re
   }
 }
 
-BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
+BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth, double reference,
                                                       double reflection_offset) {
   Output out;
   double e = bias_ + core_;
@@ -82,11 +82,11 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
     out.bad = true;
   }
   if (kind_ == ArrayKind::kSquare) {
-    out.reported = WrapAngle(true_azimuth + e);
-    out.error = WrapAngle(out.reported - true_azimuth);
+    out.reported = WrapAngle(reference + e);
+    out.error = WrapAngle(out.reported - reference);
     return out;
   }
-  // Linear array: only the angle from broadside is measurable.
+  // Linear array: only the (cone) angle from broadside is measurable.
   const double theta_f = FoldFront(true_azimuth);
   const double off = std::abs(theta_f);
   const double half_pi = 0.5 * M_PI;
@@ -97,7 +97,7 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
         spec_.linear_degrade_max_sigma_rad * std::pow(x, spec_.linear_degrade_power);
     e += -(theta_f >= 0 ? 1.0 : -1.0) * sigma * std::abs(lin_z_);
   }
-  const double v = FoldFront(theta_f + e);
+  const double v = FoldFront(reference + e);
   if (mirror_prone_ && off > spec_.linear_mirror_start_rad) {
     if (t_ >= mirror_end_ && linear_rng_.Bernoulli(spec_.linear_mirror_probability)) {
       mirror_end_ = t_ + linear_rng_.Exponential(spec_.linear_mirror_mean_s);
@@ -107,7 +107,7 @@ BearingErrorProcess::Output BearingErrorProcess::Emit(double true_azimuth,
     mirror_end_ = -1.0;
   }
   out.reported = out.mirrored ? WrapAngle(M_PI - v) : v;
-  out.error = WrapAngle(out.reported - theta_f);
+  out.error = WrapAngle(out.reported - reference);
   return out;
 }
 

@@ -21,13 +21,14 @@ csi::ArrayGeometry MakeArray(const SimulatedRun& run, const CsiStreamOptions& o)
   return *linear;
 }
 
-// The rotation that turns the true azimuth into the reported one. A linear
-// array's report stands for both branches; the nearer one is used.
+// The rotation of the path's azimuth that turns the true report into the
+// simulated one. A linear array's report stands for both branches: its error
+// is taken against the reference (the cone angle, which the channel's
+// elevation reproduces), and a path behind the array turns the other way.
 double InjectedRotation(const SimulatedBearing& b, bool ambiguous) {
-  const double direct = WrapAngle(b.azimuth_rad - b.true_azimuth_rad);
-  if (!ambiguous) return direct;
-  const double mirrored = WrapAngle(M_PI - b.azimuth_rad - b.true_azimuth_rad);
-  return std::abs(mirrored) < std::abs(direct) ? mirrored : direct;
+  if (!ambiguous) return WrapAngle(b.azimuth_rad - b.true_azimuth_rad);
+  const double error = FoldFront(b.azimuth_rad) - b.reference_rad;
+  return std::abs(b.true_azimuth_rad) <= M_PI / 2 ? error : -error;
 }
 
 }  // namespace

@@ -138,7 +138,9 @@ void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajector
         floor.ImageSourceInWall(static_cast<size_t>(wall), ap->position, array_pos, &image)) {
       reflection_offset = WrapAngle(AzimuthInArray(world_T_array, image) - truth);
     }
-    const BearingErrorProcess::Output e = process.Emit(truth, reflection_offset);
+    const bool linear = c.array.kind == ArrayKind::kLinear;
+    const double reference = linear ? ConeAngleInArray(world_T_array, ap->position) : truth;
+    const BearingErrorProcess::Output e = process.Emit(truth, reference, reflection_offset);
     const double rssi = MeanRssiDbm(c.rssi, (ap->position - array_pos).norm(), walls, in_nlos,
                                     c.nlos.extra_loss_db) +
                         shadow.At(array_pos.head<2>()) + fading.Normal(c.rssi.fading_sigma_db);
@@ -149,8 +151,9 @@ void SimulateAp(const ScenarioConfig& c, const FloorPlan& floor, const Trajector
     b.ap_id = ap->id;
     b.azimuth_rad = e.reported;
     b.rssi_dbm = rssi;
-    b.front_back_ambiguous = c.array.kind == ArrayKind::kLinear;
+    b.front_back_ambiguous = linear;
     b.true_azimuth_rad = truth;
+    b.reference_rad = reference;
     b.error_rad = e.error;
     b.in_bad_stretch = e.bad;
     b.nlos = in_nlos;
@@ -179,6 +182,11 @@ double FoldFront(double a) {
 double AzimuthInArray(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& point_world) {
   const Eigen::Vector3d p = world_T_array.inverse() * point_world;
   return WrapAngle(std::atan2(p.y(), p.x()));
+}
+
+double ConeAngleInArray(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& point_world) {
+  const Eigen::Vector3d p = world_T_array.inverse() * point_world;
+  return std::atan2(p.y(), std::hypot(p.x(), p.z()));
 }
 
 SimulatedRun Simulate(const ScenarioConfig& config) {

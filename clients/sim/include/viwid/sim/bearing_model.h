@@ -9,7 +9,10 @@
 //        azimuth) of the wall whose offset is nearest m, β = m / |offset|
 //        clamped to [0.3, 1], following the geometry; plus a random walk.
 //   w_k: white noise inside bad stretches.
-//   linear: θ_f = FoldFront(θ); beyond the start angle an extra error towards
+//   linear: the report is the reference (the cone angle, ConeAngleInArray:
+//   FoldFront(θ) compressed towards broadside by the AP's elevation) plus
+//   the error; beyond the start angle (of θ_f = FoldFront(θ), the angle the
+//   error statistics of DESIGN §6 are binned by) an extra error towards
 //   broadside d_k = −sign(θ_f) σ_d(θ_f) |z_k| (z AR(1)), reported value folded
 //   into the front half; mirror runs (mirror-prone APs only) report π − value.
 #pragma once
@@ -48,9 +51,11 @@ class BearingErrorProcess {
     bool bad = false;
     bool mirrored = false;
   };
+  // reference: what an error-free array reports (SimulatedBearing::
+  // reference_rad: the true azimuth, or a linear array's cone angle).
   // reflection_offset: wrapped (image azimuth − true azimuth) of the followed
   // wall, when Advance returned one and it still reflects; else NaN.
-  Output Emit(double true_azimuth, double reflection_offset);
+  Output Emit(double true_azimuth, double reference, double reflection_offset);
 
   bool in_bad() const { return bad_; }
 

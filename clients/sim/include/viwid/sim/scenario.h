@@ -241,9 +241,12 @@ struct SimulatedBearing {
   bool front_back_ambiguous = false;  // linear array: the truth may be π − azimuth
   // Diagnostics (not available on a real robot).
   double true_azimuth_rad = 0.0;  // exact, full circle
-  // Reported minus reference, wrapped. The reference is the true azimuth for a
-  // square array and the truth folded into the front half [−π/2, π/2] for a
-  // linear array (how DESIGN §6 measures linear arrays).
+  // What an error-free array reports: the true azimuth for a square array,
+  // the cone angle (ConeAngleInArray: the truth folded into the front half
+  // [−π/2, π/2] and compressed towards broadside by the AP's elevation) for
+  // a linear array (how DESIGN §6 measures linear arrays).
+  double reference_rad = 0.0;
+  // Reported minus reference, wrapped.
   double error_rad = 0.0;
   bool in_bad_stretch = false;
   bool nlos = false;      // a random NLOS stretch is active
@@ -283,6 +286,14 @@ SimulatedRun Simulate(const ScenarioConfig& config);
 // Azimuth of a world point in the array frame: atan2 of R_arrayᵀ(p − t_array)
 // projected into the array's x-y plane, wrapped to (−π, π].
 double AzimuthInArray(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& point_world);
+// What an error-free linear array along the array's y axis reports for a
+// world point: the cone angle from broadside, asin(p_y / |p|) ∈ [−π/2, π/2]
+// with p = R_arrayᵀ(point − t_array). A linear array measures the phase
+// progression along its axis, i.e. cos(elevation)·sin(azimuth): an AP
+// above the array is reported nearer broadside than its azimuth (the
+// physics of the CSI path, channel_sim.h, and of real arrays). Equals
+// FoldFront(AzimuthInArray(...)) for a point at the array's height.
+double ConeAngleInArray(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& point_world);
 // Wraps an angle to (−π, π].
 double WrapAngle(double a);
 // Folds an azimuth into the front half [−π/2, π/2] (θ -> π − θ behind).
