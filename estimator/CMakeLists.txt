@@ -4,6 +4,7 @@
 add_library(viwid_estimator
   src/estimator.cc
   src/smoother.cc
+  src/window_policy.cc
   src/smoother_problem.cc
   src/smoother_marginalize.cc
   src/smoother_aps.cc

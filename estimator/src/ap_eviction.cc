@@ -24,7 +24,7 @@ void Smoother::EvictAp(int index) {
   RemoveApFromPrior(ap);
   // The slot is reused by the next AP: none of the evicted one's bearings
   // may stay attached to it.
-  for (Keyframe& kf : keyframes_) {
+  for (Keyframe& kf : window_.keyframes) {
     const size_t before = kf.bearings.size();
     kf.bearings.erase(std::remove_if(kf.bearings.begin(), kf.bearings.end(),
                                      [&](const RawBearing& b) { return b.ap == index; }),

@@ -45,28 +45,20 @@ Smoother::Smoother(const EstimatorOptions& options, const EstimatorTuning& tunin
 
 Smoother::~Smoother() = default;
 
-bool Smoother::KeyframeDue(const OdometrySample& s) const {
-  const Keyframe& kf = keyframes_.back();
-  if (1e-9 * static_cast<double>(s.t_ns - kf.t_ns) >= options_.keyframe_interval_s) return true;
-  const Eigen::Isometry3d d = kf.odom_T_body.inverse() * s.odom_T_body;
-  if (d.translation().norm() >= options_.keyframe_translation_m) return true;
-  return Eigen::AngleAxisd(d.linear()).angle() >= options_.keyframe_rotation_rad;
-}
-
 void Smoother::CreateKeyframe(const OdometrySample& s) {
   Keyframe kf;
   kf.id = next_keyframe_id_++;
   kf.t_ns = s.t_ns;
   kf.odom_T_body = s.odom_T_body;
-  if (keyframes_.empty()) {
+  if (window_.keyframes.empty()) {
     // Gauge: the world frame is the odometry frame at the first pose.
     kf.x = ToPoseBlock(s.odom_T_body);
-    if (prior_.empty()) {
-      anchor_keyframe_id_ = kf.id;
-      anchor_pose_ = s.odom_T_body;
+    if (window_.prior.empty()) {
+      window_.anchor_keyframe_id = kf.id;
+      window_.anchor_pose = s.odom_T_body;
     }
   } else {
-    const Keyframe& prev = keyframes_.back();
+    const Keyframe& prev = window_.keyframes.back();
     std::optional<RelativeMotion> m = odometry_.Compose(prev.t_ns, s.t_ns, options_);
     CHECK(m.has_value()) << "odometry buffer does not cover the keyframe interval";
     kf.has_prev = true;
@@ -82,7 +74,7 @@ void Smoother::CreateKeyframe(const OdometrySample& s) {
     kf.sqrt_info = SqrtInformation(m->covariance);
     kf.x = ToPoseBlock(ToIsometry(prev.x) * m->i_T_j);
   }
-  keyframes_.push_back(std::move(kf));
+  window_.keyframes.push_back(std::move(kf));
 }
 
 PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* result) {
@@ -102,9 +94,9 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
 
   odometry_.Add(sample);
   last_odometry_ns_ = sample.t_ns;
-  if (keyframes_.empty()) {
+  if (window_.keyframes.empty()) {
     CreateKeyframe(sample);
-    SetReference(keyframes_.back(), std::nullopt);  // no solve yet: covariance unknown
+    SetReference(window_.keyframes.back(), std::nullopt);  // no solve yet: covariance unknown
   } else if (since_reference_) {
     since_reference_->Add(sample);
   }
@@ -114,7 +106,7 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
     pending_.pop_front();
     ProcessBearing(p.b, p.ap);
   }
-  if (KeyframeDue(sample)) {
+  if (policy_.KeyframeDue(window_.keyframes.back(), sample)) {
     CreateKeyframe(sample);
     AfterKeyframe();
   }
@@ -122,8 +114,8 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
 }
 
 void Smoother::AfterKeyframe() {
-  if (options_.batch && keyframes_.size() > 200 &&
-      keyframes_.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
+  if (options_.batch && window_.keyframes.size() > 200 &&
+      window_.keyframes.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
     return;
   }
   TryInitializeAps();
@@ -131,10 +123,10 @@ void Smoother::AfterKeyframe() {
   UpdateMaturity();
   if (!options_.batch) {
     ComputeLeavingPoseCovariances();
-    while (WindowTooLong(0)) MarginalizeOldest();
-    UpdateDormancy(keyframes_.back().t_ns);
+    while (policy_.WindowTooLong(window_.keyframes, 0)) MarginalizeOldest();
+    UpdateDormancy(window_.keyframes.back().t_ns);
   }
-  const Keyframe& kf = keyframes_.back();
+  const Keyframe& kf = window_.keyframes.back();
   SetReference(kf, solved_newest_id_ == kf.id ? solved_newest_cov_ : std::nullopt);
 }
 
@@ -165,13 +157,6 @@ void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& t
   start.t_ns = kf.t_ns;
   start.odom_T_body = kf.odom_T_body;
   since_reference_.emplace(start, options_);
-}
-
-bool Smoother::WindowTooLong(size_t first) const {
-  const size_t n = keyframes_.size() - std::min(first, keyframes_.size());
-  if (n <= 2) return false;
-  const double span = 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_[first].t_ns);
-  return span > options_.window_s || (options_.max_keyframes > 0 && n > options_.max_keyframes);
 }
 
 int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {
@@ -208,9 +193,9 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
     return InputResult::kRejectedInvalid;
   }
   if (b.rssi_dbm != 0.0 && b.rssi_dbm < options_.min_rssi_dbm) return InputResult::kRejectedLowRssi;
-  if (keyframes_.empty()) return InputResult::kRejectedNoOdometry;
-  if (b.t_ns < keyframes_.front().t_ns) {
-    return stats_.keyframes_marginalized == 0 && prior_.empty()
+  if (window_.keyframes.empty()) return InputResult::kRejectedNoOdometry;
+  if (b.t_ns < window_.keyframes.front().t_ns) {
+    return stats_.keyframes_marginalized == 0 && window_.prior.empty()
                ? InputResult::kRejectedNoOdometry
                : InputResult::kRejectedOutOfOrder;
   }
@@ -231,8 +216,8 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
 }
 
 InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) {
-  if (keyframes_.empty() || b.t_ns < keyframes_.front().t_ns) return InputResult::kRejectedOutOfOrder;
-  auto it = std::upper_bound(keyframes_.begin(), keyframes_.end(), b.t_ns,
+  if (window_.keyframes.empty() || b.t_ns < window_.keyframes.front().t_ns) return InputResult::kRejectedOutOfOrder;
+  auto it = std::upper_bound(window_.keyframes.begin(), window_.keyframes.end(), b.t_ns,
                              [](int64_t t, const Keyframe& k) { return t < k.t_ns; });
   Keyframe& kf = *(it - 1);
   const std::optional<Eigen::Isometry3d> odom_T_body = odometry_.PoseAt(b.t_ns);
@@ -297,7 +282,7 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
   out.t_ns = sample.t_ns;
   out.map_T_odom = map_T_odom_;
   out.map_T_body = map_T_odom_ * sample.odom_T_body;
-  out.initialized = !keyframes_.empty();
+  out.initialized = !window_.keyframes.empty();
   // The reference keyframe's covariance carried along the odometry since it
   // to this sample: the newest sample added (AddOdometry's answer) or one
   // after it (the daemon publishes before adding); older ones: unknown.
@@ -321,31 +306,31 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
 
 std::vector<std::pair<int64_t, Eigen::Isometry3d>> Smoother::WindowPoses() const {
   std::vector<std::pair<int64_t, Eigen::Isometry3d>> out;
-  out.reserve(keyframes_.size());
-  for (const Keyframe& kf : keyframes_) out.emplace_back(kf.t_ns, ToIsometry(kf.x));
+  out.reserve(window_.keyframes.size());
+  for (const Keyframe& kf : window_.keyframes) out.emplace_back(kf.t_ns, ToIsometry(kf.x));
   return out;
 }
 
 EstimatorStats Smoother::Stats() const {
   EstimatorStats s = stats_;
-  s.window_keyframes = static_cast<uint32_t>(keyframes_.size());
+  s.window_keyframes = static_cast<uint32_t>(window_.keyframes.size());
   s.window_span_s =
-      keyframes_.empty() ? 0.0
-                         : 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_.front().t_ns);
+      window_.keyframes.empty() ? 0.0
+                         : 1e-9 * static_cast<double>(window_.keyframes.back().t_ns - window_.keyframes.front().t_ns);
   s.num_aps = static_cast<uint32_t>(aps_.size());
   s.num_aps_active = 0;
   for (const ApTrack& ap : aps_) s.num_aps_active += ap.state == ApState::kActive ? 1 : 0;
-  s.prior_dimension = static_cast<uint32_t>(prior_.A.rows());
+  s.prior_dimension = static_cast<uint32_t>(window_.prior.A.rows());
   return s;
 }
 
 void Smoother::Reset(bool keep_map) {
   if (keep_map) ComputeApCovariances();
-  keyframes_.clear();
+  window_.keyframes.clear();
   pending_.clear();
   odometry_.Clear();
-  prior_ = MarginalPrior();
-  anchor_keyframe_id_ = -1;
+  window_.prior = MarginalPrior();
+  window_.anchor_keyframe_id = -1;
   map_T_odom_ = Eigen::Isometry3d::Identity();
   solved_newest_cov_.reset();
   solved_newest_id_ = -1;

@@ -64,7 +64,7 @@ std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
   };
   for (const FixedRay& f : ap.fixed_rays)
     add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
-  for (const Keyframe& kf : keyframes_) {
+  for (const Keyframe& kf : window_.keyframes) {
     for (const RawBearing* b : Representatives(kf, ap.index)) {
       add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
     }
@@ -75,16 +75,16 @@ std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
 void Smoother::RemoveApFromPrior(const ApTrack& ap) {
   const BlockKey ap_key{BlockKind::kAp, ap.index};
   const BlockKey bias_key{BlockKind::kBias, ap.index};
-  if (prior_.Find(ap_key) < 0 && prior_.Find(bias_key) < 0) return;
-  std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(prior_));
+  if (window_.prior.Find(ap_key) < 0 && window_.prior.Find(bias_key) < 0) return;
+  std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(window_.prior));
   if (!cost) return;
   MarginalizationResult res =
       Marginalize({{cost.get(), nullptr, PriorBlocks()}}, {ap_key, bias_key});
-  if (res.ok) prior_ = std::move(res.prior);
+  if (res.ok) window_.prior = std::move(res.prior);
 }
 
 void Smoother::TryInitializeAps() {
-  const int64_t now = keyframes_.back().t_ns;
+  const int64_t now = window_.keyframes.back().t_ns;
   for (ApTrack& ap : aps_) {
     const bool initialize =
         ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kTriangulation;
@@ -143,7 +143,7 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
   for (ApTrack& ap : aps_) {
     if (ap.state != ApState::kActive || now_ns - ap.last_seen_ns < dormant_ns) continue;
     bool in_window = false;
-    for (const Keyframe& kf : keyframes_) {
+    for (const Keyframe& kf : window_.keyframes) {
       for (const RawBearing& b : kf.bearings) in_window = in_window || b.ap == ap.index;
     }
     if (in_window) continue;
@@ -183,14 +183,14 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
       }
     }
     if (with_bias) add(BiasPrior(ap), nullptr, {bias_block});
-    const int idx = prior_.Find(ap_block.key);
-    const bool bias_in_prior = prior_.Find(bias_block.key) >= 0;
+    const int idx = window_.prior.Find(ap_block.key);
+    const bool bias_in_prior = window_.prior.Find(bias_block.key) >= 0;
     std::vector<BlockKey> others;
     if (idx >= 0 || bias_in_prior) {
-      for (const BlockKey& key : prior_.keys) {
+      for (const BlockKey& key : window_.prior.keys) {
         if (key != ap_block.key && key != bias_block.key) others.push_back(key);
       }
-      if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_))
+      if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior))
         add(c, nullptr, PriorBlocks());
     }
     // The AP's (and its bias's) marginal: eliminate everything else. Kept
@@ -216,7 +216,7 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
       // alone).
       std::vector<LinearizedFactor> prior_only(factors.end() - 1, factors.end());
       MarginalizationResult without = Marginalize(prior_only, {ap_block.key, bias_block.key});
-      if (without.ok) prior_ = std::move(without.prior);
+      if (without.ok) window_.prior = std::move(without.prior);
     }
     ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), cov);
     ap.covariance = cov;
@@ -230,7 +230,7 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
 bool Smoother::WithWindowCovariance(
     const std::vector<const double*>& blocks,
     const std::function<void(const ceres::Covariance&)>& read) const {
-  if (keyframes_.empty() || blocks.empty()) return false;
+  if (window_.keyframes.empty() || blocks.empty()) return false;
   // ceres::Covariance only evaluates the problem; the const_cast lets it see
   // the parameter memory, nothing is modified.
   Smoother* self = const_cast<Smoother*>(this);
@@ -253,7 +253,7 @@ bool Smoother::WithWindowCovariance(
 }
 
 void Smoother::ComputeApCovariances() const {
-  if (ap_cov_valid_ || keyframes_.empty()) return;
+  if (ap_cov_valid_ || window_.keyframes.empty()) return;
   ap_cov_valid_ = true;
   std::vector<const double*> blocks;
   for (const ApTrack& ap : aps_) {

@@ -27,9 +27,9 @@ namespace viwid::est {
 BlockRef Smoother::RefFor(const BlockKey& key) {
   switch (key.kind) {
     case BlockKind::kPose: {
-      auto it = std::find_if(keyframes_.begin(), keyframes_.end(),
+      auto it = std::find_if(window_.keyframes.begin(), window_.keyframes.end(),
                              [&](const Keyframe& k) { return k.id == key.id; });
-      CHECK(it != keyframes_.end()) << "a prior block refers to a pose outside the window";
+      CHECK(it != window_.keyframes.end()) << "a prior block refers to a pose outside the window";
       return {key, BlockType::kPose, 7, it->x.data()};
     }
     case BlockKind::kAp:
@@ -45,13 +45,13 @@ BlockRef Smoother::RefFor(const BlockKey& key) {
 
 std::vector<BlockRef> Smoother::PriorBlocks() {
   std::vector<BlockRef> blocks;
-  blocks.reserve(prior_.keys.size());
-  for (size_t i = 0; i < prior_.keys.size(); ++i) {
-    blocks.push_back(RefFor(prior_.keys[i]));
+  blocks.reserve(window_.prior.keys.size());
+  for (size_t i = 0; i < window_.prior.keys.size(); ++i) {
+    blocks.push_back(RefFor(window_.prior.keys[i]));
     // First-estimate Jacobians: every factor on a block already in the prior
     // is linearized where the prior was (docs/estimator.md, Marginalization).
     if (tuning_.first_estimate_jacobians)
-      blocks.back().linearization = prior_.linearization_point[i].data();
+      blocks.back().linearization = window_.prior.linearization_point[i].data();
   }
   return blocks;
 }
@@ -95,8 +95,8 @@ void Smoother::ComputeLeavingPoseCovariances() {
   // Only keyframes whose bearings will become fixed rays (to an AP not
   // mature) need it: once the APs are mapped this costs nothing.
   std::vector<Keyframe*> leaving;
-  for (size_t i = 0; i < keyframes_.size() && WindowTooLong(i); ++i) {
-    Keyframe& kf = keyframes_[i];
+  for (size_t i = 0; i < window_.keyframes.size() && policy_.WindowTooLong(window_.keyframes, i); ++i) {
+    Keyframe& kf = window_.keyframes[i];
     for (const ApTrack& ap : aps_) {
       if ((ap.state != ApState::kActive || !ap.mature) && !Representatives(kf, ap.index).empty()) {
         leaving.push_back(&kf);
@@ -142,8 +142,8 @@ double Smoother::FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Ei
 }
 
 void Smoother::MarginalizeOldest() {
-  Keyframe& k0 = keyframes_[0];
-  Keyframe& k1 = keyframes_[1];
+  Keyframe& k0 = window_.keyframes[0];
+  Keyframe& k1 = window_.keyframes[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
   auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}); };
@@ -155,9 +155,9 @@ void Smoother::MarginalizeOldest() {
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (ceres::CostFunction* c = MarginalPriorFactor::Create(prior_)) add(c, nullptr, PriorBlocks());
-  if (anchor_keyframe_id_ == k0.id) {
-    add(PosePriorFactor::Create(anchor_pose_, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks());
+  if (window_.anchor_keyframe_id == k0.id) {
+    add(PosePriorFactor::Create(window_.anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
         {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
@@ -216,7 +216,7 @@ void Smoother::MarginalizeOldest() {
     ++stats_.solve_failures;
   }
   if (res.ok) {
-    prior_ = std::move(res.prior);
+    window_.prior = std::move(res.prior);
     // Weights of the bearings that entered the prior, in factor order.
     size_t w = first_bearing;
     for (MarginalizedBearing& e : log) {
@@ -227,17 +227,17 @@ void Smoother::MarginalizeOldest() {
     }
   } else {
     LOG(WARNING) << "marginalization failed; re-anchoring at the next pose";
-    prior_ = MarginalPrior();
-    anchor_keyframe_id_ = k1.id;
-    anchor_pose_ = ToIsometry(k1.x);
+    window_.prior = MarginalPrior();
+    window_.anchor_keyframe_id = k1.id;
+    window_.anchor_pose = ToIsometry(k1.x);
   }
-  if (anchor_keyframe_id_ == k0.id) anchor_keyframe_id_ = -1;  // carried in the prior now
+  if (window_.anchor_keyframe_id == k0.id) window_.anchor_keyframe_id = -1;  // carried in the prior now
   if (tuning_.log_marginalized_bearings) {
     marg_log_.insert(marg_log_.end(), log.begin(), log.end());
   }
   if (tuning_.log_marginalized_poses) marg_poses_.emplace_back(k0.t_ns, ToIsometry(k0.x));
-  keyframes_.pop_front();
-  odometry_.TrimBefore(keyframes_.front().t_ns);
+  window_.keyframes.pop_front();
+  odometry_.TrimBefore(window_.keyframes.front().t_ns);
   ++stats_.keyframes_marginalized;
 }
 

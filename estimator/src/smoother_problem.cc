@@ -98,21 +98,21 @@ ceres::CostFunction* Smoother::VerticalPrior(const Keyframe& kf) const {
 }
 
 void Smoother::BuildProblem(ceres::Problem* problem) {
-  for (Keyframe& kf : keyframes_) {
+  for (Keyframe& kf : window_.keyframes) {
     problem->AddParameterBlock(kf.x.data(), 7, pose_manifold_.get());
     if (ceres::CostFunction* v = VerticalPrior(kf)) {
       problem->AddResidualBlock(v, nullptr, kf.x.data());
     }
   }
-  Keyframe& first = keyframes_.front();
-  if (anchor_keyframe_id_ == first.id) {
+  Keyframe& first = window_.keyframes.front();
+  if (window_.anchor_keyframe_id == first.id) {
     const Matrix6d S = Matrix6d::Identity() / tuning_.anchor_sigma;
-    problem->AddResidualBlock(PosePriorFactor::Create(anchor_pose_, S), nullptr, first.x.data());
+    problem->AddResidualBlock(PosePriorFactor::Create(window_.anchor_pose, S), nullptr, first.x.data());
   }
-  for (size_t i = 1; i < keyframes_.size(); ++i) {
-    Keyframe& kf = keyframes_[i];
+  for (size_t i = 1; i < window_.keyframes.size(); ++i) {
+    Keyframe& kf = window_.keyframes[i];
     problem->AddResidualBlock(OdometryFactor::Create(kf.prev_T_this, kf.sqrt_info), nullptr,
-                              keyframes_[i - 1].x.data(), kf.x.data());
+                              window_.keyframes[i - 1].x.data(), kf.x.data());
   }
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
   for (ApTrack& ap : aps_) {
@@ -150,7 +150,7 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
       }
     }
   }
-  for (Keyframe& kf : keyframes_) {
+  for (Keyframe& kf : window_.keyframes) {
     for (ApTrack& ap : aps_) {
       if (ap.state != ApState::kActive) continue;
       for (const RawBearing* b : Representatives(kf, ap.index)) {
@@ -186,7 +186,7 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
       }
     }
   }
-  if (ceres::CostFunction* prior = MarginalPriorFactor::Create(prior_)) {
+  if (ceres::CostFunction* prior = MarginalPriorFactor::Create(window_.prior)) {
     std::vector<double*> blocks;
     for (const BlockRef& ref : PriorBlocks()) blocks.push_back(ref.values);
     problem->AddResidualBlock(prior, nullptr, blocks);
@@ -194,7 +194,7 @@ void Smoother::BuildProblem(ceres::Problem* problem) {
 }
 
 void Smoother::Solve(int max_iterations) {
-  if (keyframes_.empty()) return;
+  if (window_.keyframes.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -204,8 +204,8 @@ void Smoother::Solve(int max_iterations) {
 
   // Snapshot: a failed or non-finite solve restores the last good state.
   std::vector<PoseBlock> kf_backup;
-  kf_backup.reserve(keyframes_.size());
-  for (const Keyframe& kf : keyframes_) kf_backup.push_back(kf.x);
+  kf_backup.reserve(window_.keyframes.size());
+  for (const Keyframe& kf : window_.keyframes) kf_backup.push_back(kf.x);
   std::vector<std::array<double, 4>> ap_backup;
   for (const ApTrack& ap : aps_) ap_backup.push_back({ap.x[0], ap.x[1], ap.x[2], ap.bias});
 
@@ -224,7 +224,7 @@ void Smoother::Solve(int max_iterations) {
   ceres::Solve(so, &problem, &summary);
 
   bool ok = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
-  for (const Keyframe& kf : keyframes_) {
+  for (const Keyframe& kf : window_.keyframes) {
     for (double v : kf.x) ok = ok && std::isfinite(v);
   }
   for (const ApTrack& ap : aps_) {
@@ -232,7 +232,7 @@ void Smoother::Solve(int max_iterations) {
          std::isfinite(ap.bias);
   }
   if (!ok) {
-    for (size_t i = 0; i < keyframes_.size(); ++i) keyframes_[i].x = kf_backup[i];
+    for (size_t i = 0; i < window_.keyframes.size(); ++i) window_.keyframes[i].x = kf_backup[i];
     for (size_t i = 0; i < aps_.size(); ++i) {
       aps_[i].x = {ap_backup[i][0], ap_backup[i][1], ap_backup[i][2]};
       aps_[i].bias = ap_backup[i][3];
@@ -253,7 +253,7 @@ void Smoother::Solve(int max_iterations) {
   // The published pose's covariance: the newest keyframe's marginal, on this
   // problem while it is alive (block_covariance.h; it only evaluates, the
   // estimate is not touched). Not after a failed solve.
-  solved_newest_id_ = keyframes_.back().id;
+  solved_newest_id_ = window_.keyframes.back().id;
   solved_newest_cov_.reset();
   if (ok && options_.pose_covariance) {
     // Elimination order: poses oldest first, every other block, the newest
@@ -262,8 +262,8 @@ void Smoother::Solve(int max_iterations) {
     // no longer active (a failed Marginalize in RemoveApFromPrior or at
     // dormancy keeps it), and an order that misses it never matches.
     std::vector<double*> poses;
-    poses.reserve(keyframes_.size());
-    for (Keyframe& kf : keyframes_) poses.push_back(kf.x.data());
+    poses.reserve(window_.keyframes.size());
+    for (Keyframe& kf : window_.keyframes) poses.push_back(kf.x.data());
     const std::vector<double*> order = PoseChainOrder(&problem, poses);
     if (std::optional<Eigen::MatrixXd> c = LastBlockMarginalCovariance(&problem, order)) {
       solved_newest_cov_ = Matrix6d(*c);
@@ -319,7 +319,7 @@ void Smoother::UpdateMaturity() {
     };
     for (const FixedRay& r : ap.fixed_rays)
       consider(r.world_T_array, r.azimuth_rad, r.ambiguous, r.sigma_rad);
-    for (const Keyframe& kf : keyframes_) {
+    for (const Keyframe& kf : window_.keyframes) {
       for (const RawBearing* b : Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = WorldTArray(kf, *b);
         consider(wa, b->azimuth_rad, b->ambiguous, BearingSigma(*b, wa, ap));
@@ -331,7 +331,7 @@ void Smoother::UpdateMaturity() {
     for (const FixedRay& r : ap.fixed_rays) {
       nearest = std::min(nearest, (r.world_T_array.translation() - x).head<2>().norm());
     }
-    for (const Keyframe& kf : keyframes_) {
+    for (const Keyframe& kf : window_.keyframes) {
       nearest = std::min(nearest, (ToIsometry(kf.x).translation() - x).head<2>().norm());
     }
     if (!ap.map_prior && nearest > tuning_.max_ap_range_m) {
@@ -366,7 +366,7 @@ void Smoother::UpdateMaturity() {
                                    : tuning_.maturity_sigma_m;
       ap.mature = sigma <= max_sigma && inlier_share >= tuning_.maturity_min_inlier_share &&
                   static_cast<int>(origins.size()) >= tuning_.maturity_min_observations &&
-                  keyframes_.back().t_ns - ap.initialized_ns >=
+                  window_.keyframes.back().t_ns - ap.initialized_ns >=
                       static_cast<int64_t>(1e9 * tuning_.maturity_min_age_s) &&
                   (!any_ambiguous || AmbiguityDecided(ap));
       if (ap.mature) ThinFixedRays(&ap, tuning_.max_fixed_rays_mature);

@@ -3,13 +3,8 @@
 // the facade) so that tests can inspect the window, the prior and the
 // marginalization decisions.
 //
-// Life of a bearing: AddBearing → pending until odometry covers its time →
-// attached to the keyframe at or before its time with the odometry increment
-// to its time (k_T_array) → [AP buffering: kept for initialization | AP
-// active and mature: gated against the prediction] → in the problem as one
-// representative per AP per keyframe (circular medoid) → when its keyframe
-// is marginalized: into the prior (AP mature, inlier) or a fixed-pose ray
-// (AP immature or not yet initialized) or dropped (outlier).
+// The data it works on (keyframes, AP tracks, the window) are in
+// window_state.h; the window policy in window_policy.h.
 #pragma once
 
 #include <ceres/covariance.h>
@@ -33,86 +28,10 @@
 #include "viwid/estimator/odometry_buffer.h"
 #include "viwid/estimator/pose.h"
 #include "viwid/estimator/tuning.h"
+#include "viwid/estimator/window_policy.h"
+#include "viwid/estimator/window_state.h"
 
 namespace viwid::est {
-
-struct RawBearing {
-  int64_t t_ns = 0;
-  int ap = -1;
-  double azimuth_rad = 0.0;
-  double sigma_rad = 0.0;
-  bool ambiguous = false;
-  Eigen::Isometry3d k_T_array = Eigen::Isometry3d::Identity();  // keyframe body <- array at t
-  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
-};
-
-struct Keyframe {
-  int64_t id = 0;
-  int64_t t_ns = 0;
-  Eigen::Isometry3d odom_T_body = Eigen::Isometry3d::Identity();
-  PoseBlock x{};  // world <- body estimate
-  // Odometry factor from the previous keyframe (absent for the first one).
-  bool has_prev = false;
-  Eigen::Isometry3d prev_T_this = Eigen::Isometry3d::Identity();
-  Matrix6d sqrt_info = Matrix6d::Identity();
-  // Marginal covariance of x in the pose's tangent space, computed just
-  // before the keyframe leaves the window when its bearings will become
-  // fixed-pose rays (fixed_ray_sigma.h); unset: the constants are used.
-  std::optional<Matrix6d> marginal_covariance;
-  std::vector<RawBearing> bearings;  // all APs, arrival order
-  // Representatives (indices into bearings) per AP, computed on demand and
-  // dropped when a bearing is added (Smoother::Representatives).
-  mutable std::map<int, std::vector<int>> representatives;
-  mutable bool representatives_valid = false;
-  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
-};
-
-struct ApTrack {
-  std::string id;
-  int index = 0;
-  ApState state = ApState::kBuffering;
-  std::array<double, 3> x{};
-  double bias = 0.0;
-  bool mature = false;
-  // Persistent-map prior (dormant or loaded AP seen again): its information
-  // lives only here; the AP is not in the marginalization prior meanwhile.
-  std::optional<std::pair<Eigen::Vector3d, Eigen::Matrix3d>> map_prior;
-  // The bias's prior (mean, σ rad): N(0, ap_bias_sigma_rad) until the AP
-  // goes dormant, then its marginal from then (kept with the map entry, so
-  // an AP seen again does not restart its bias from zero: a bias restarted
-  // from zero is pulled by the first few bearings and turns the heading).
-  double bias_prior_mean = 0.0;
-  double bias_prior_sigma = 0.0;  // 0: ap_bias_sigma_rad
-  // Loose horizontal prior from initialization (σ m), 0 = none.
-  double init_prior_sigma_m = 0.0;
-  Eigen::Vector2d init_prior_xy = Eigen::Vector2d::Zero();
-  std::vector<FixedRay> fixed_rays;
-  RssiPeakTracker rssi;
-  // Triangulation candidate awaiting confirmation (see TryInitializeAps).
-  std::optional<Eigen::Vector2d> candidate;
-  int64_t candidate_ns = 0;
-  int64_t last_triangulation_ns = 0;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 100.0;
-  double ray_sigma_m = 1e3;  // horizontal σ from the ray geometry (maturity)
-  uint64_t observations = 0;
-  uint64_t bearings_gated = 0;  // refused by the gate
-  int64_t first_seen_ns = 0;
-  int64_t last_seen_ns = 0;
-  int64_t initialized_ns = 0;
-  // Arrival order of the AP's newest bearing (Smoother::bearings_heard_): the
-  // eviction's recency (ap_eviction.h), not the sender's chosen sensor time.
-  uint64_t heard_seq = 0;
-  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
-};
-
-// What happened to one marginalized bearing (tests; tuning.log_marginalized_bearings).
-struct MarginalizedBearing {
-  int64_t t_ns = 0;
-  std::string ap_id;
-  double whitened_residual = 0.0;
-  double weight = 0.0;     // robust weight frozen into the prior (0: not in the prior)
-  bool fixed_ray = false;  // became a fixed-pose ray instead
-};
 
 class Smoother {
  public:
@@ -133,8 +52,8 @@ class Smoother {
   const EstimatorTuning& tuning() const { return tuning_; }
 
   // Diagnostics.
-  const std::deque<Keyframe>& keyframes() const { return keyframes_; }
-  const MarginalPrior& prior() const { return prior_; }
+  const std::deque<Keyframe>& keyframes() const { return window_.keyframes; }
+  const MarginalPrior& prior() const { return window_.prior; }
   const std::vector<ApTrack>& aps() const { return aps_; }
   const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marg_log_; }
   const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
@@ -160,7 +79,6 @@ class Smoother {
   void EvictAp(int index);
   InputResult ProcessBearing(const BearingMeasurement& b, int ap);
   void CreateKeyframe(const OdometrySample& s);
-  bool KeyframeDue(const OdometrySample& s) const;
   void AfterKeyframe();
   // Problem construction (smoother_problem.cc).
   void BuildProblem(ceres::Problem* problem);
@@ -172,9 +90,6 @@ class Smoother {
   double EndfireFactor(double azimuth_rad, bool ambiguous) const;
   Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
-  // Whether the window is too long with keyframes [first, end): keyframes_[first]
-  // then leaves next (the marginalization loop).
-  bool WindowTooLong(size_t first) const;
   // Linear arrays: no other point explains the AP's rays nearly as well.
   bool AmbiguityDecided(const ApTrack& ap) const;
   // The parameter block of a key (CHECKs that it exists) and the prior's blocks.
@@ -218,13 +133,12 @@ class Smoother {
   std::unique_ptr<ceres::Manifold> pose_manifold_;
   std::unique_ptr<ceres::LossFunction> loss_;
 
+  WindowPolicy policy_{options_};
+
   OdometryBuffer odometry_;
-  std::deque<Keyframe> keyframes_;
+  Window window_;
   std::deque<Pending> pending_;
   int64_t next_keyframe_id_ = 0;
-  int64_t anchor_keyframe_id_ = -1;  // anchor factor active while this keyframe is in the window
-  Eigen::Isometry3d anchor_pose_ = Eigen::Isometry3d::Identity();
-  MarginalPrior prior_;
   std::vector<ApTrack> aps_;
   std::map<std::string, int> ap_index_;
   uint64_t bearings_heard_ = 0;  // bearings that found an AP slot (ApTrack::heard_seq)
