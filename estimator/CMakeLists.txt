@@ -5,6 +5,9 @@ add_library(viwid_estimator
   src/estimator.cc
   src/smoother.cc
   src/window_policy.cc
+  src/measurement_model.cc
+  src/prior_blocks.cc
+  src/problem_builder.cc
   src/smoother_problem.cc
   src/smoother_marginalize.cc
   src/smoother_aps.cc

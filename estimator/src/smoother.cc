@@ -4,6 +4,7 @@
 #include "viwid/estimator/smoother.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <glog/logging.h>
@@ -358,6 +359,28 @@ void Smoother::Reset(bool keep_map) {
     }
   }
   ap_cov_valid_ = false;
+}
+
+void Smoother::Solve(int max_iterations) {
+  if (window_.keyframes.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SolveReport report = builder_.Solve(&window_, &aps_, max_iterations);
+  if (!report.ok) {
+    ++stats_.solve_failures;
+    degraded_ = true;
+  } else {
+    degraded_ = false;
+  }
+  ++stats_.solves;
+  stats_.last_solve_iterations = report.iterations;
+  stats_.num_parameter_blocks = report.parameter_blocks;
+  stats_.num_residual_blocks = report.residual_blocks;
+  stats_.last_solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ap_cov_valid_ = false;
+  solved_newest_id_ = window_.keyframes.back().id;
+  solved_newest_cov_ = report.newest_covariance;
+  if (report.covariance_unavailable) ++stats_.pose_covariance_unavailable;
 }
 
 }  // namespace viwid::est

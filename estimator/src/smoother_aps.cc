@@ -21,6 +21,7 @@
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/prior_blocks.h"
 #include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
@@ -51,7 +52,7 @@ TriangulationOptions Smoother::TriangulationOptionsFor(const ApTrack& ap) const 
 std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
   std::vector<Ray2> rays;
   auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
-    if (EndfireFactor(z, ambiguous) > 2.0) return;  // near end-fire: no use for a first guess
+    if (model_.EndfireFactor(z, ambiguous) > 2.0) return;  // near end-fire: no use for a first guess
     Ray2 r;
     r.t_ns = t_ns;
     r.origin = wa.translation().head<2>();
@@ -65,8 +66,8 @@ std::vector<Ray2> Smoother::CollectRays(const ApTrack& ap) const {
   for (const FixedRay& f : ap.fixed_rays)
     add_ray(f.world_T_array, f.azimuth_rad, f.ambiguous, f.t_ns);
   for (const Keyframe& kf : window_.keyframes) {
-    for (const RawBearing* b : Representatives(kf, ap.index)) {
-      add_ray(WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
+    for (const RawBearing* b : model_.Representatives(kf, ap.index)) {
+      add_ray(MeasurementModel::WorldTArray(kf, *b), b->azimuth_rad, b->ambiguous, b->t_ns);
     }
   }
   return rays;
@@ -79,7 +80,7 @@ void Smoother::RemoveApFromPrior(const ApTrack& ap) {
   std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(window_.prior));
   if (!cost) return;
   MarginalizationResult res =
-      Marginalize({{cost.get(), nullptr, PriorBlocks()}}, {ap_key, bias_key});
+      Marginalize({{cost.get(), nullptr, PriorBlocks(&window_, &aps_, tuning_.first_estimate_jacobians)}}, {ap_key, bias_key});
   if (res.ok) window_.prior = std::move(res.prior);
 }
 
@@ -182,7 +183,7 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
         add(FixedRayFactor::Create(r), loss_.get(), {ap_block});
       }
     }
-    if (with_bias) add(BiasPrior(ap), nullptr, {bias_block});
+    if (with_bias) add(model_.BiasPrior(ap), nullptr, {bias_block});
     const int idx = window_.prior.Find(ap_block.key);
     const bool bias_in_prior = window_.prior.Find(bias_block.key) >= 0;
     std::vector<BlockKey> others;
@@ -191,7 +192,7 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
         if (key != ap_block.key && key != bias_block.key) others.push_back(key);
       }
       if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior))
-        add(c, nullptr, PriorBlocks());
+        add(c, nullptr, PriorBlocks(&window_, &aps_, tuning_.first_estimate_jacobians));
     }
     // The AP's (and its bias's) marginal: eliminate everything else. Kept
     // blocks are sorted by key: the AP (3), then the bias (1).
@@ -230,26 +231,10 @@ void Smoother::UpdateDormancy(int64_t now_ns) {
 bool Smoother::WithWindowCovariance(
     const std::vector<const double*>& blocks,
     const std::function<void(const ceres::Covariance&)>& read) const {
-  if (window_.keyframes.empty() || blocks.empty()) return false;
   // ceres::Covariance only evaluates the problem; the const_cast lets it see
   // the parameter memory, nothing is modified.
   Smoother* self = const_cast<Smoother*>(this);
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  self->BuildProblem(&problem);
-  std::vector<std::pair<const double*, const double*>> pairs;
-  pairs.reserve(blocks.size());
-  for (const double* b : blocks) pairs.emplace_back(b, b);
-  // Sparse QR: the problem is a chain of poses plus a few APs (dense SVD is
-  // cubic in the number of parameters, fatal for the unbounded batch mode).
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(co);
-  if (!covariance.Compute(pairs, &problem)) return false;
-  read(covariance);
-  return true;
+  return builder_.WithCovariance(&self->window_, &self->aps_, blocks, read);
 }
 
 void Smoother::ComputeApCovariances() const {

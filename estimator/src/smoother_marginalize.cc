@@ -20,41 +20,10 @@
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
 #include "viwid/estimator/fixed_ray_sigma.h"
+#include "viwid/estimator/prior_blocks.h"
 #include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
-
-BlockRef Smoother::RefFor(const BlockKey& key) {
-  switch (key.kind) {
-    case BlockKind::kPose: {
-      auto it = std::find_if(window_.keyframes.begin(), window_.keyframes.end(),
-                             [&](const Keyframe& k) { return k.id == key.id; });
-      CHECK(it != window_.keyframes.end()) << "a prior block refers to a pose outside the window";
-      return {key, BlockType::kPose, 7, it->x.data()};
-    }
-    case BlockKind::kAp:
-      return {key, BlockType::kEuclidean, 3, aps_.at(key.id).x.data()};
-    case BlockKind::kBias:
-      return {key, BlockType::kEuclidean, 1, &aps_.at(key.id).bias};
-    case BlockKind::kOther:
-      break;
-  }
-  LOG(FATAL) << "unknown block kind";
-  return {};
-}
-
-std::vector<BlockRef> Smoother::PriorBlocks() {
-  std::vector<BlockRef> blocks;
-  blocks.reserve(window_.prior.keys.size());
-  for (size_t i = 0; i < window_.prior.keys.size(); ++i) {
-    blocks.push_back(RefFor(window_.prior.keys[i]));
-    // First-estimate Jacobians: every factor on a block already in the prior
-    // is linearized where the prior was (docs/estimator.md, Marginalization).
-    if (tuning_.first_estimate_jacobians)
-      blocks.back().linearization = window_.prior.linearization_point[i].data();
-  }
-  return blocks;
-}
 
 void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
   // Keep the set spatially spread (successive rays from one place are
@@ -98,7 +67,7 @@ void Smoother::ComputeLeavingPoseCovariances() {
   for (size_t i = 0; i < window_.keyframes.size() && policy_.WindowTooLong(window_.keyframes, i); ++i) {
     Keyframe& kf = window_.keyframes[i];
     for (const ApTrack& ap : aps_) {
-      if ((ap.state != ApState::kActive || !ap.mature) && !Representatives(kf, ap.index).empty()) {
+      if ((ap.state != ApState::kActive || !ap.mature) && !model_.Representatives(kf, ap.index).empty()) {
         leaving.push_back(&kf);
         break;
       }
@@ -138,7 +107,7 @@ double Smoother::FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Ei
     // The constants stay the floor.
     if (v) pose_var = std::max(pose_var, tuning_.fixed_ray_marginal_scale * *v);
   }
-  return std::sqrt(std::pow(BearingSigma(b, wa, ap), 2) + pose_var);
+  return std::sqrt(std::pow(model_.BearingSigma(b, wa, ap), 2) + pose_var);
 }
 
 void Smoother::MarginalizeOldest() {
@@ -146,30 +115,30 @@ void Smoother::MarginalizeOldest() {
   Keyframe& k1 = window_.keyframes[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
-  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}); };
-  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}); };
-  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}); };
+  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, &window_, &aps_); };
+  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, &window_, &aps_); };
+  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, &window_, &aps_); };
   auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
                  std::vector<BlockRef> blocks) {
     owned.emplace_back(cost);
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks());
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks(&window_, &aps_, tuning_.first_estimate_jacobians));
   if (window_.anchor_keyframe_id == k0.id) {
     add(PosePriorFactor::Create(window_.anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
         {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
-  if (ceres::CostFunction* v = VerticalPrior(k0)) add(v, nullptr, {pose_ref(k0)});
+  if (ceres::CostFunction* v = model_.VerticalPrior(k0)) add(v, nullptr, {pose_ref(k0)});
 
   const size_t first_bearing = factors.size();
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
 
   std::vector<MarginalizedBearing> log;
   for (ApTrack& ap : aps_) {
-    for (const RawBearing* b : Representatives(k0, ap.index)) {
-      const Eigen::Isometry3d wa = WorldTArray(k0, *b);
+    for (const RawBearing* b : model_.Representatives(k0, ap.index)) {
+      const Eigen::Isometry3d wa = MeasurementModel::WorldTArray(k0, *b);
       MarginalizedBearing entry;
       entry.t_ns = b->t_ns;
       entry.ap_id = ap.id;
@@ -178,7 +147,7 @@ void Smoother::MarginalizeOldest() {
       if (ap.state == ApState::kActive && ap.mature) {
         if (range < 0.2) continue;
         const double r = BearingResidual(wa, x, b->azimuth_rad - ap.bias, b->ambiguous);
-        const double sigma = BearingSigma(*b, wa, ap);
+        const double sigma = model_.BearingSigma(*b, wa, ap);
         entry.whitened_residual = r / sigma;
         if (std::abs(entry.whitened_residual) > tuning_.prior_inlier_sigmas) {
           log.push_back(entry);  // outlier: dropped, weight 0

@@ -26,7 +26,9 @@
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/marginalization.h"
 #include "viwid/estimator/odometry_buffer.h"
+#include "viwid/estimator/measurement_model.h"
 #include "viwid/estimator/pose.h"
+#include "viwid/estimator/problem_builder.h"
 #include "viwid/estimator/tuning.h"
 #include "viwid/estimator/window_policy.h"
 #include "viwid/estimator/window_state.h"
@@ -80,21 +82,9 @@ class Smoother {
   InputResult ProcessBearing(const BearingMeasurement& b, int ap);
   void CreateKeyframe(const OdometrySample& s);
   void AfterKeyframe();
-  // Problem construction (smoother_problem.cc).
-  void BuildProblem(ceres::Problem* problem);
-  std::vector<const RawBearing*> Representatives(const Keyframe& kf, int ap) const;
-  // σ of a bearing: its own (or the configured) σ, inflated towards
-  // end-fire for ambiguous (linear-array) bearings.
-  double BearingSigma(const RawBearing& b, const Eigen::Isometry3d& world_T_array,
-                      const ApTrack& ap) const;
-  double EndfireFactor(double azimuth_rad, bool ambiguous) const;
-  Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b) const;
   void UpdateMaturity();
   // Linear arrays: no other point explains the AP's rays nearly as well.
   bool AmbiguityDecided(const ApTrack& ap) const;
-  // The parameter block of a key (CHECKs that it exists) and the prior's blocks.
-  BlockRef RefFor(const BlockKey& key);
-  std::vector<BlockRef> PriorBlocks();
   // Marginalization (smoother_marginalize.cc).
   void MarginalizeOldest();
   // The marginal covariance of each keyframe about to leave the window whose
@@ -122,11 +112,6 @@ class Smoother {
   // kf's covariance (tangent, from the solve; nullopt: unknown) in the body
   // convention and the odometry composed since kf.
   void SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov);
-  // The bias's prior as a factor (mean and σ from the ApTrack or the options).
-  ceres::CostFunction* BiasPrior(const ApTrack& ap) const;
-  // The keyframe's vertical prior (factors/vertical_factor.h); nullptr with
-  // options.vertical kFree.
-  ceres::CostFunction* VerticalPrior(const Keyframe& kf) const;
 
   EstimatorOptions options_;
   EstimatorTuning tuning_;
@@ -134,6 +119,8 @@ class Smoother {
   std::unique_ptr<ceres::LossFunction> loss_;
 
   WindowPolicy policy_{options_};
+  MeasurementModel model_{options_, tuning_};
+  ProblemBuilder builder_{options_, tuning_, model_, pose_manifold_.get(), loss_.get()};
 
   OdometryBuffer odometry_;
   Window window_;
