@@ -8,10 +8,10 @@ add_library(viwid_estimator
   src/measurement_model.cc
   src/prior_blocks.cc
   src/problem_builder.cc
-  src/smoother_problem.cc
   src/smoother_marginalize.cc
-  src/smoother_aps.cc
+  src/ap_life_cycle.cc
   src/ap_eviction.cc
+  src/fixed_ray_set.cc
   src/odometry_buffer.cc
   src/marginalization.cc
   src/pose.cc

@@ -1,10 +1,11 @@
-// The AP table's eviction (ap_eviction.h): the policy, and the Smoother's
-// removal of everything that refers to an evicted entry's slot.
+// The AP table's eviction (ap_eviction.h): the policy, and the AP life
+// cycle's removal of everything in the window that refers to an evicted
+// entry's slot (the Smoother drops its pending bearings for the slot).
 #include "viwid/estimator/ap_eviction.h"
 
 #include <algorithm>
 
-#include "viwid/estimator/smoother.h"
+#include "viwid/estimator/ap_life_cycle.h"
 
 namespace viwid::est {
 
@@ -17,27 +18,24 @@ int PickApToEvict(const std::vector<ApTrack>& aps) {
   return victim;
 }
 
-void Smoother::EvictAp(int index) {
+void ApLifeCycle::Evict(int index, Window* window) {
   ApTrack& ap = aps_[index];
   // A buffering AP has no block in the problem; one demoted to buffering
   // whose removal from the prior failed then would still have one.
-  RemoveApFromPrior(ap);
+  RemoveFromPrior(ap, window);
   // The slot is reused by the next AP: none of the evicted one's bearings
   // may stay attached to it.
-  for (Keyframe& kf : window_.keyframes) {
+  for (Keyframe& kf : window->keyframes) {
     const size_t before = kf.bearings.size();
     kf.bearings.erase(std::remove_if(kf.bearings.begin(), kf.bearings.end(),
                                      [&](const RawBearing& b) { return b.ap == index; }),
                       kf.bearings.end());
     if (kf.bearings.size() != before) kf.representatives_valid = false;
   }
-  pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
-                                [&](const Pending& p) { return p.ap == index; }),
-                 pending_.end());
   ap_index_.erase(ap.id);
   ap = ApTrack();
   ap.index = index;
-  ++stats_.aps_evicted;
+  ++evicted_;
 }
 
 }  // namespace viwid::est

@@ -119,13 +119,13 @@ void Smoother::AfterKeyframe() {
       window_.keyframes.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
     return;
   }
-  TryInitializeAps();
+  aps_.TryInitialize(&window_);
   Solve();
-  UpdateMaturity();
+  aps_.UpdateMaturity(&window_);
   if (!options_.batch) {
     ComputeLeavingPoseCovariances();
     while (policy_.WindowTooLong(window_.keyframes, 0)) MarginalizeOldest();
-    UpdateDormancy(window_.keyframes.back().t_ns);
+    aps_.UpdateDormancy(window_.keyframes.back().t_ns, &window_);
   }
   const Keyframe& kf = window_.keyframes.back();
   SetReference(kf, solved_newest_id_ == kf.id ? solved_newest_cov_ : std::nullopt);
@@ -161,29 +161,15 @@ void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& t
 }
 
 int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {
-  auto it = ap_index_.find(id);
-  if (it != ap_index_.end()) return it->second;
-  int index = static_cast<int>(aps_.size());
-  if (aps_.size() >= options_.max_aps) {
-    // Full: a buffering entry gives way (ap_eviction.h), else refused.
-    index = PickApToEvict(aps_);
-    if (index < 0) {
-      *reject = InputResult::kRejectedTooManyAps;
-      return -1;
-    }
-    EvictAp(index);
+  bool evicted = false;
+  const int index = aps_.FindOrCreate(id, t_ns, &window_, reject, &evicted);
+  if (evicted) {
+    // The slot is reused by the new AP: none of the evicted one's pending
+    // bearings may stay attached to it.
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [&](const Pending& p) { return p.ap == index; }),
+                   pending_.end());
   }
-  ApTrack ap;
-  ap.id = id;
-  ap.index = index;
-  ap.first_seen_ns = t_ns;
-  ap.last_seen_ns = t_ns;
-  if (index == static_cast<int>(aps_.size())) {
-    aps_.push_back(std::move(ap));
-  } else {
-    aps_[index] = std::move(ap);
-  }
-  ap_index_[id] = index;
   return index;
 }
 
@@ -203,7 +189,7 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
   InputResult reject = InputResult::kAccepted;
   const int ap = FindOrCreateAp(b.ap_id, b.t_ns, &reject);
   if (ap < 0) return reject;
-  aps_[ap].heard_seq = ++bearings_heard_;
+  aps_.MarkHeard(ap);
   BearingMeasurement m = b;
   m.azimuth_rad = WrapAngle(b.azimuth_rad);
   if (m.t_ns > last_odometry_ns_) {
@@ -231,23 +217,15 @@ InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) 
   rb.ambiguous = b.front_back_ambiguous;
   rb.k_T_array = kf.odom_T_body.inverse() * (*odom_T_body) * options_.body_T_array;
 
-  ApTrack& ap = aps_[ap_index];
+  ApTrack& ap = aps_.tracks()[ap_index];
   ap.last_seen_ns = std::max(ap.last_seen_ns, b.t_ns);
   const Eigen::Isometry3d world_T_array = ToIsometry(kf.x) * rb.k_T_array;
   if (ap.state == ApState::kDormant) {
     ap.state = ApState::kActive;  // back from the persistent map (map_prior set)
   }
-  if (ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kRssiPeak &&
-      b.rssi_dbm != 0.0) {
+  if (aps_.InitializesFromRssi(ap) && b.rssi_dbm != 0.0) {
     const Eigen::Isometry3d world_T_body = ToIsometry(kf.x) * kf.odom_T_body.inverse() * (*odom_T_body);
-    const std::optional<Eigen::Vector3d> peak =
-        ap.rssi.Update(b.t_ns, b.rssi_dbm, world_T_body.translation(), tuning_.rssi);
-    if (peak) {
-      // The paper's ≤ 0.1 m perturbation, deterministic per AP.
-      const double a = 2.399963 * (ap.index + 1);
-      const Eigen::Vector2d xy = peak->head<2>() + 0.07 * Eigen::Vector2d(std::cos(a), std::sin(a));
-      InitializeAp(&ap, xy, tuning_.rssi_init_sigma_m, b.t_ns);
-    }
+    aps_.AddRssiSample(&ap, b.t_ns, b.rssi_dbm, world_T_body.translation());
   }
   if (ap.state == ApState::kActive && ap.mature && options_.gate_rad < M_PI) {
     const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
@@ -298,8 +276,7 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
     }
   }
   out.degraded = degraded_;
-  uint32_t active = 0;
-  for (const ApTrack& ap : aps_) active += ap.state == ApState::kActive ? 1 : 0;
+  const uint32_t active = aps_.NumActive();
   out.num_aps = active;
   out.wifi_corrected = active > 0;
   return out;
@@ -318,9 +295,9 @@ EstimatorStats Smoother::Stats() const {
   s.window_span_s =
       window_.keyframes.empty() ? 0.0
                          : 1e-9 * static_cast<double>(window_.keyframes.back().t_ns - window_.keyframes.front().t_ns);
-  s.num_aps = static_cast<uint32_t>(aps_.size());
-  s.num_aps_active = 0;
-  for (const ApTrack& ap : aps_) s.num_aps_active += ap.state == ApState::kActive ? 1 : 0;
+  s.num_aps = static_cast<uint32_t>(aps_.tracks().size());
+  s.num_aps_active = aps_.NumActive();
+  s.aps_evicted = aps_.evicted();
   s.prior_dimension = static_cast<uint32_t>(window_.prior.A.rows());
   return s;
 }
@@ -341,30 +318,48 @@ void Smoother::Reset(bool keep_map) {
   degraded_ = false;
   marg_log_.clear();
   marg_poses_.clear();
-  if (!keep_map) {
-    aps_.clear();
-    ap_index_.clear();
-  } else {
-    for (ApTrack& ap : aps_) {
-      if (ap.state == ApState::kBuffering) {
-        ap.rssi.Reset();
-        ap.fixed_rays.clear();
-        ap.observations = 0;
-        continue;
-      }
-      ap.state = ApState::kDormant;
-      ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), ap.covariance);
-      ap.fixed_rays.clear();
-      ap.init_prior_sigma_m = 0.0;
-    }
+  aps_.Reset(keep_map);
+}
+
+bool Smoother::WithWindowCovariance(
+    const std::vector<const double*>& blocks,
+    const std::function<void(const ceres::Covariance&)>& read) const {
+  // ceres::Covariance only evaluates the problem; the const_cast lets it see
+  // the parameter memory, nothing is modified.
+  Smoother* self = const_cast<Smoother*>(this);
+  return builder_.WithCovariance(&self->window_, &self->aps_.tracks(), blocks, read);
+}
+
+void Smoother::ComputeApCovariances() const {
+  if (aps_.covariances_current() || window_.keyframes.empty()) return;
+  // Current even when the covariance cannot be computed (rank deficient):
+  // the last values stay until the next change.
+  ApLifeCycle& aps = const_cast<Smoother*>(this)->aps_;
+  aps.MarkCovariancesCurrent();
+  WithWindowCovariance(aps.CovarianceBlocks(),
+                       [&](const ceres::Covariance& covariance) { aps.ReadCovariances(covariance); });
+}
+
+std::vector<ApEstimate> Smoother::ApMap() const {
+  ComputeApCovariances();
+  return aps_.Map();
+}
+
+void Smoother::LoadApMap(const std::vector<ApEstimate>& aps) {
+  for (const ApEstimate& e : aps) {
+    if (e.ap_id.empty() || !e.position.allFinite() || !e.covariance.allFinite()) continue;
+    InputResult reject = InputResult::kAccepted;
+    const int idx = FindOrCreateAp(e.ap_id, e.first_seen_ns, &reject);
+    if (idx < 0) continue;
+    aps_.LoadMapEntry(idx, e);
   }
-  ap_cov_valid_ = false;
+  aps_.InvalidateCovariances();
 }
 
 void Smoother::Solve(int max_iterations) {
   if (window_.keyframes.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const SolveReport report = builder_.Solve(&window_, &aps_, max_iterations);
+  const SolveReport report = builder_.Solve(&window_, &aps_.tracks(), max_iterations);
   if (!report.ok) {
     ++stats_.solve_failures;
     degraded_ = true;
@@ -377,7 +372,7 @@ void Smoother::Solve(int max_iterations) {
   stats_.num_residual_blocks = report.residual_blocks;
   stats_.last_solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  ap_cov_valid_ = false;
+  aps_.InvalidateCovariances();
   solved_newest_id_ = window_.keyframes.back().id;
   solved_newest_cov_ = report.newest_covariance;
   if (report.covariance_unavailable) ++stats_.pose_covariance_unavailable;

@@ -19,45 +19,12 @@
 #include "viwid/estimator/factors/marginal_prior_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
+#include "viwid/estimator/fixed_ray_set.h"
 #include "viwid/estimator/fixed_ray_sigma.h"
 #include "viwid/estimator/prior_blocks.h"
 #include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
-
-void Smoother::AddFixedRay(ApTrack* ap, const FixedRay& ray) {
-  // Keep the set spatially spread (successive rays from one place are
-  // strongly correlated, DESIGN §6): a ray within the minimum spacing of an
-  // existing one is not kept; beyond the cap, the older ray of the closest
-  // pair goes.
-  auto origin = [](const FixedRay& r) { return Eigen::Vector2d(r.world_T_array.translation().head<2>()); };
-  auto& rays = ap->fixed_rays;
-  for (const FixedRay& r : rays) {
-    if ((origin(r) - origin(ray)).norm() < tuning_.fixed_ray_min_spacing_m) return;
-  }
-  rays.push_back(ray);
-  ThinFixedRays(ap, ap->mature ? tuning_.max_fixed_rays_mature : tuning_.max_fixed_rays_per_ap);
-}
-
-void Smoother::ThinFixedRays(ApTrack* ap, int max_rays) {
-  auto origin = [](const FixedRay& r) { return Eigen::Vector2d(r.world_T_array.translation().head<2>()); };
-  auto& rays = ap->fixed_rays;
-  const int cap = std::max(max_rays, 2);
-  while (static_cast<int>(rays.size()) > cap) {
-    double best = std::numeric_limits<double>::infinity();
-    size_t drop = 0;
-    for (size_t i = 0; i < rays.size(); ++i) {
-      for (size_t j = i + 1; j < rays.size(); ++j) {
-        const double d = (origin(rays[i]) - origin(rays[j])).norm();
-        if (d < best) {
-          best = d;
-          drop = rays[i].t_ns <= rays[j].t_ns ? i : j;
-        }
-      }
-    }
-    rays.erase(rays.begin() + static_cast<long>(drop));
-  }
-}
 
 void Smoother::ComputeLeavingPoseCovariances() {
   if (!tuning_.fixed_ray_sigma_from_marginal) return;
@@ -66,7 +33,7 @@ void Smoother::ComputeLeavingPoseCovariances() {
   std::vector<Keyframe*> leaving;
   for (size_t i = 0; i < window_.keyframes.size() && policy_.WindowTooLong(window_.keyframes, i); ++i) {
     Keyframe& kf = window_.keyframes[i];
-    for (const ApTrack& ap : aps_) {
+    for (const ApTrack& ap : aps_.tracks()) {
       if ((ap.state != ApState::kActive || !ap.mature) && !model_.Representatives(kf, ap.index).empty()) {
         leaving.push_back(&kf);
         break;
@@ -115,16 +82,16 @@ void Smoother::MarginalizeOldest() {
   Keyframe& k1 = window_.keyframes[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
-  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, &window_, &aps_); };
-  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, &window_, &aps_); };
-  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, &window_, &aps_); };
+  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, &window_, &aps_.tracks()); };
+  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, &window_, &aps_.tracks()); };
+  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, &window_, &aps_.tracks()); };
   auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
                  std::vector<BlockRef> blocks) {
     owned.emplace_back(cost);
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks(&window_, &aps_, tuning_.first_estimate_jacobians));
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks(&window_, &aps_.tracks(), tuning_.first_estimate_jacobians));
   if (window_.anchor_keyframe_id == k0.id) {
     add(PosePriorFactor::Create(window_.anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
         {pose_ref(k0)});
@@ -136,7 +103,7 @@ void Smoother::MarginalizeOldest() {
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
 
   std::vector<MarginalizedBearing> log;
-  for (ApTrack& ap : aps_) {
+  for (ApTrack& ap : aps_.tracks()) {
     for (const RawBearing* b : model_.Representatives(k0, ap.index)) {
       const Eigen::Isometry3d wa = MeasurementModel::WorldTArray(k0, *b);
       MarginalizedBearing entry;
@@ -168,7 +135,8 @@ void Smoother::MarginalizeOldest() {
         ray.azimuth_rad = b->azimuth_rad;
         ray.sigma_rad = FixedRaySigma(k0, *b, wa, ap);
         ray.ambiguous = b->ambiguous;
-        AddFixedRay(&ap, ray);
+        AddFixedRay(&ap.fixed_rays, ray, tuning_.fixed_ray_min_spacing_m,
+                    ap.mature ? tuning_.max_fixed_rays_mature : tuning_.max_fixed_rays_per_ap);
         entry.fixed_ray = true;
         log.push_back(entry);
       }

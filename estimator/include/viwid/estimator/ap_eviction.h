@@ -15,7 +15,7 @@
 
 namespace viwid::est {
 
-struct ApTrack;  // smoother.h
+struct ApTrack;  // window_state.h
 
 // Index into aps of the entry to evict; −1 when no entry is buffering (the
 // new AP is then refused: InputResult::kRejectedTooManyAps).

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "viwid/estimator/ap_initializer.h"
+#include "viwid/estimator/ap_life_cycle.h"
 #include "viwid/estimator/estimator.h"
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/marginalization.h"
@@ -56,7 +56,7 @@ class Smoother {
   // Diagnostics.
   const std::deque<Keyframe>& keyframes() const { return window_.keyframes; }
   const MarginalPrior& prior() const { return window_.prior; }
-  const std::vector<ApTrack>& aps() const { return aps_; }
+  const std::vector<ApTrack>& aps() const { return aps_.tracks(); }
   const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marg_log_; }
   const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
     return marg_poses_;
@@ -75,16 +75,12 @@ class Smoother {
     BearingMeasurement b;
     int ap;
   };
+  // ApLifeCycle::FindOrCreate, and the pending bearings of an evicted slot
+  // dropped.
   int FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject);
-  // Empties slot `index` (a buffering AP) for reuse: its bearings in the
-  // window and the pending queue go with it (ap_eviction.cc).
-  void EvictAp(int index);
   InputResult ProcessBearing(const BearingMeasurement& b, int ap);
   void CreateKeyframe(const OdometrySample& s);
   void AfterKeyframe();
-  void UpdateMaturity();
-  // Linear arrays: no other point explains the AP's rays nearly as well.
-  bool AmbiguityDecided(const ApTrack& ap) const;
   // Marginalization (smoother_marginalize.cc).
   void MarginalizeOldest();
   // The marginal covariance of each keyframe about to leave the window whose
@@ -93,20 +89,7 @@ class Smoother {
   // σ of a fixed-pose ray from keyframe kf's bearing b (fixed_ray_sigma.h).
   double FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
                        const ApTrack& ap) const;
-  void AddFixedRay(ApTrack* ap, const FixedRay& ray);
-  // Drops rays (the older of the closest pair) down to max_rays.
-  void ThinFixedRays(ApTrack* ap, int max_rays);
-  // APs (smoother_aps.cc).
-  void TryInitializeAps();
-  std::vector<Ray2> CollectRays(const ApTrack& ap) const;
-  // The triangulation's options for this AP (also used by AmbiguityDecided,
-  // which must judge with the same σ and margin).
-  TriangulationOptions TriangulationOptionsFor(const ApTrack& ap) const;
-  // Removes an AP (and its bias) from the marginalization prior by
-  // marginalizing it out (its information on the other blocks stays).
-  void RemoveApFromPrior(const ApTrack& ap);
-  void InitializeAp(ApTrack* ap, const Eigen::Vector2d& xy, double prior_sigma_m, int64_t t_ns);
-  void UpdateDormancy(int64_t now_ns);
+  // The active APs' covariances from the window problem, when not current.
   void ComputeApCovariances() const;
   // map_T_odom_ from keyframe kf, and the published covariance's reference:
   // kf's covariance (tangent, from the solve; nullopt: unknown) in the body
@@ -121,14 +104,12 @@ class Smoother {
   WindowPolicy policy_{options_};
   MeasurementModel model_{options_, tuning_};
   ProblemBuilder builder_{options_, tuning_, model_, pose_manifold_.get(), loss_.get()};
+  ApLifeCycle aps_{options_, tuning_, model_, loss_.get()};
 
   OdometryBuffer odometry_;
   Window window_;
   std::deque<Pending> pending_;
   int64_t next_keyframe_id_ = 0;
-  std::vector<ApTrack> aps_;
-  std::map<std::string, int> ap_index_;
-  uint64_t bearings_heard_ = 0;  // bearings that found an AP slot (ApTrack::heard_seq)
   std::vector<MarginalizedBearing> marg_log_;
   std::vector<std::pair<int64_t, Eigen::Isometry3d>> marg_poses_;
 
@@ -143,12 +124,7 @@ class Smoother {
   std::optional<IncrementComposer> since_reference_;
   int64_t last_odometry_ns_ = 0;
   bool degraded_ = false;
-  struct InternalStats : EstimatorStats {
-    uint64_t aps_demoted = 0;
-    uint64_t aps_relocated = 0;
-  };
-  InternalStats stats_;
-  mutable bool ap_cov_valid_ = false;
+  EstimatorStats stats_;  // but aps_evicted (the AP life cycle's)
 };
 
 }  // namespace viwid::est
