@@ -8,7 +8,7 @@ add_library(viwid_estimator
   src/measurement_model.cc
   src/prior_blocks.cc
   src/problem_builder.cc
-  src/smoother_marginalize.cc
+  src/window_marginalization.cc
   src/ap_life_cycle.cc
   src/ap_eviction.cc
   src/fixed_ray_set.cc

@@ -123,12 +123,18 @@ void Smoother::AfterKeyframe() {
   Solve();
   aps_.UpdateMaturity(&window_);
   if (!options_.batch) {
-    ComputeLeavingPoseCovariances();
+    marginalizer_.ComputeLeavingPoseCovariances(&window_, &aps_.tracks(), policy_, builder_);
     while (policy_.WindowTooLong(window_.keyframes, 0)) MarginalizeOldest();
     aps_.UpdateDormancy(window_.keyframes.back().t_ns, &window_);
   }
   const Keyframe& kf = window_.keyframes.back();
   SetReference(kf, solved_newest_id_ == kf.id ? solved_newest_cov_ : std::nullopt);
+}
+
+void Smoother::MarginalizeOldest() {
+  if (!marginalizer_.MarginalizeOldest(&window_, &aps_.tracks())) ++stats_.solve_failures;
+  odometry_.TrimBefore(window_.keyframes.front().t_ns);
+  ++stats_.keyframes_marginalized;
 }
 
 void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov) {
@@ -316,8 +322,7 @@ void Smoother::Reset(bool keep_map) {
   since_reference_.reset();
   last_odometry_ns_ = 0;
   degraded_ = false;
-  marg_log_.clear();
-  marg_poses_.clear();
+  marginalizer_.ClearLogs();
   aps_.Reset(keep_map);
 }
 

@@ -30,6 +30,7 @@
 #include "viwid/estimator/pose.h"
 #include "viwid/estimator/problem_builder.h"
 #include "viwid/estimator/tuning.h"
+#include "viwid/estimator/window_marginalization.h"
 #include "viwid/estimator/window_policy.h"
 #include "viwid/estimator/window_state.h"
 
@@ -57,9 +58,9 @@ class Smoother {
   const std::deque<Keyframe>& keyframes() const { return window_.keyframes; }
   const MarginalPrior& prior() const { return window_.prior; }
   const std::vector<ApTrack>& aps() const { return aps_.tracks(); }
-  const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marg_log_; }
+  const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marginalizer_.bearings(); }
   const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
-    return marg_poses_;
+    return marginalizer_.poses();
   }
   // ceres::Covariance (sparse QR) over the window problem for the blocks'
   // own covariances; `read` is called with it while the problem is alive.
@@ -81,14 +82,9 @@ class Smoother {
   InputResult ProcessBearing(const BearingMeasurement& b, int ap);
   void CreateKeyframe(const OdometrySample& s);
   void AfterKeyframe();
-  // Marginalization (smoother_marginalize.cc).
+  // WindowMarginalizer::MarginalizeOldest, and the odometry before the new
+  // oldest keyframe dropped.
   void MarginalizeOldest();
-  // The marginal covariance of each keyframe about to leave the window whose
-  // bearings will become fixed-pose rays (tuning.fixed_ray_sigma_from_marginal).
-  void ComputeLeavingPoseCovariances();
-  // σ of a fixed-pose ray from keyframe kf's bearing b (fixed_ray_sigma.h).
-  double FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
-                       const ApTrack& ap) const;
   // The active APs' covariances from the window problem, when not current.
   void ComputeApCovariances() const;
   // map_T_odom_ from keyframe kf, and the published covariance's reference:
@@ -105,13 +101,12 @@ class Smoother {
   MeasurementModel model_{options_, tuning_};
   ProblemBuilder builder_{options_, tuning_, model_, pose_manifold_.get(), loss_.get()};
   ApLifeCycle aps_{options_, tuning_, model_, loss_.get()};
+  WindowMarginalizer marginalizer_{options_, tuning_, model_, pose_manifold_.get(), loss_.get()};
 
   OdometryBuffer odometry_;
   Window window_;
   std::deque<Pending> pending_;
   int64_t next_keyframe_id_ = 0;
-  std::vector<MarginalizedBearing> marg_log_;
-  std::vector<std::pair<int64_t, Eigen::Isometry3d>> marg_poses_;
 
   Eigen::Isometry3d map_T_odom_ = Eigen::Isometry3d::Identity();
   // The published covariance (pose_covariance.h): the newest keyframe's

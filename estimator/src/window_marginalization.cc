@@ -1,19 +1,11 @@
-// Smoother: marginalization of the oldest keyframe.
-//
-// Every factor touching the oldest pose k0 is linearized at the current
-// estimate and k0 is eliminated (marginalization.h): the previous prior, the
-// anchor (while k0 is the anchored first pose — so the gauge is carried in
-// the prior), the odometry factor k0→k1, and k0's bearings to MATURE APs
-// whose whitened residual is within prior_inlier_sigmas (robust weights
-// frozen). k0's bearings to immature or uninitialized APs become fixed-pose
-// rays of that AP instead (fixed_ray_factor.h), so an AP estimate that is
-// still poor is never frozen into the prior; outliers to mature APs are
-// dropped. Each bearing thus ends in exactly one place.
-#include <algorithm>
-#include <cmath>
-#include <limits>
+// Marginalization of the window's oldest keyframe (window_marginalization.h).
+#include "viwid/estimator/window_marginalization.h"
 
 #include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
 
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/marginal_prior_factor.h"
@@ -22,18 +14,19 @@
 #include "viwid/estimator/fixed_ray_set.h"
 #include "viwid/estimator/fixed_ray_sigma.h"
 #include "viwid/estimator/prior_blocks.h"
-#include "viwid/estimator/smoother.h"
 
 namespace viwid::est {
 
-void Smoother::ComputeLeavingPoseCovariances() {
+void WindowMarginalizer::ComputeLeavingPoseCovariances(Window* window, std::vector<ApTrack>* aps,
+                                                       const WindowPolicy& policy,
+                                                       const ProblemBuilder& builder) const {
   if (!tuning_.fixed_ray_sigma_from_marginal) return;
   // Only keyframes whose bearings will become fixed rays (to an AP not
   // mature) need it: once the APs are mapped this costs nothing.
   std::vector<Keyframe*> leaving;
-  for (size_t i = 0; i < window_.keyframes.size() && policy_.WindowTooLong(window_.keyframes, i); ++i) {
-    Keyframe& kf = window_.keyframes[i];
-    for (const ApTrack& ap : aps_.tracks()) {
+  for (size_t i = 0; i < window->keyframes.size() && policy.WindowTooLong(window->keyframes, i); ++i) {
+    Keyframe& kf = window->keyframes[i];
+    for (const ApTrack& ap : *aps) {
       if ((ap.state != ApState::kActive || !ap.mature) && !model_.Representatives(kf, ap.index).empty()) {
         leaving.push_back(&kf);
         break;
@@ -43,7 +36,7 @@ void Smoother::ComputeLeavingPoseCovariances() {
   std::vector<const double*> blocks;
   for (const Keyframe* kf : leaving) blocks.push_back(kf->x.data());
   // On failure (rank deficient) nothing is set: the constants are used.
-  WithWindowCovariance(blocks, [&](const ceres::Covariance& covariance) {
+  builder.WithCovariance(window, aps, blocks, [&](const ceres::Covariance& covariance) {
     for (Keyframe* kf : leaving) {
       Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c;
       if (covariance.GetCovarianceBlockInTangentSpace(kf->x.data(), kf->x.data(), c.data())) {
@@ -53,8 +46,8 @@ void Smoother::ComputeLeavingPoseCovariances() {
   });
 }
 
-double Smoother::FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
-                               const ApTrack& ap) const {
+double WindowMarginalizer::FixedRaySigma(const Keyframe& kf, const RawBearing& b,
+                                         const Eigen::Isometry3d& wa, const ApTrack& ap) const {
   // The range the pose's position error is divided by: the AP's (≥ 1 m)
   // once it has an estimate, else a nominal 3 m along the measured ray.
   const bool located = ap.state == ApState::kActive;
@@ -77,33 +70,34 @@ double Smoother::FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Ei
   return std::sqrt(std::pow(model_.BearingSigma(b, wa, ap), 2) + pose_var);
 }
 
-void Smoother::MarginalizeOldest() {
-  Keyframe& k0 = window_.keyframes[0];
-  Keyframe& k1 = window_.keyframes[1];
+bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>* aps) {
+  Keyframe& k0 = window->keyframes[0];
+  Keyframe& k1 = window->keyframes[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
-  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, &window_, &aps_.tracks()); };
-  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, &window_, &aps_.tracks()); };
-  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, &window_, &aps_.tracks()); };
+  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, window, aps); };
+  auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, window, aps); };
+  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, window, aps); };
   auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
                  std::vector<BlockRef> blocks) {
     owned.emplace_back(cost);
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window_.prior)) add(c, nullptr, PriorBlocks(&window_, &aps_.tracks(), tuning_.first_estimate_jacobians));
-  if (window_.anchor_keyframe_id == k0.id) {
-    add(PosePriorFactor::Create(window_.anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window->prior)) add(c, nullptr, PriorBlocks(window, aps, tuning_.first_estimate_jacobians));
+  if (window->anchor_keyframe_id == k0.id) {
+    add(PosePriorFactor::Create(window->anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
         {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
   if (ceres::CostFunction* v = model_.VerticalPrior(k0)) add(v, nullptr, {pose_ref(k0)});
 
   const size_t first_bearing = factors.size();
+  bool bearings_kept = true;
   const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
 
   std::vector<MarginalizedBearing> log;
-  for (ApTrack& ap : aps_.tracks()) {
+  for (ApTrack& ap : *aps) {
     for (const RawBearing* b : model_.Representatives(k0, ap.index)) {
       const Eigen::Isometry3d wa = MeasurementModel::WorldTArray(k0, *b);
       MarginalizedBearing entry;
@@ -122,9 +116,9 @@ void Smoother::MarginalizeOldest() {
         }
         BearingConstants c{b->k_T_array, b->azimuth_rad, sigma, b->ambiguous};
         if (with_bias) {
-          add(BearingFactor::CreateWithBias(c), loss_.get(), {pose_ref(k0), ap_ref(ap), bias_ref(ap)});
+          add(BearingFactor::CreateWithBias(c), loss_, {pose_ref(k0), ap_ref(ap), bias_ref(ap)});
         } else {
-          add(BearingFactor::Create(c), loss_.get(), {pose_ref(k0), ap_ref(ap)});
+          add(BearingFactor::Create(c), loss_, {pose_ref(k0), ap_ref(ap)});
         }
         log.push_back(entry);
       } else {
@@ -150,10 +144,10 @@ void Smoother::MarginalizeOldest() {
     factors.resize(first_bearing);
     log.clear();
     res = Marginalize(factors, {BlockKey{BlockKind::kPose, k0.id}});
-    ++stats_.solve_failures;
+    bearings_kept = false;
   }
   if (res.ok) {
-    window_.prior = std::move(res.prior);
+    window->prior = std::move(res.prior);
     // Weights of the bearings that entered the prior, in factor order.
     size_t w = first_bearing;
     for (MarginalizedBearing& e : log) {
@@ -164,18 +158,15 @@ void Smoother::MarginalizeOldest() {
     }
   } else {
     LOG(WARNING) << "marginalization failed; re-anchoring at the next pose";
-    window_.prior = MarginalPrior();
-    window_.anchor_keyframe_id = k1.id;
-    window_.anchor_pose = ToIsometry(k1.x);
+    window->prior = MarginalPrior();
+    window->anchor_keyframe_id = k1.id;
+    window->anchor_pose = ToIsometry(k1.x);
   }
-  if (window_.anchor_keyframe_id == k0.id) window_.anchor_keyframe_id = -1;  // carried in the prior now
-  if (tuning_.log_marginalized_bearings) {
-    marg_log_.insert(marg_log_.end(), log.begin(), log.end());
-  }
-  if (tuning_.log_marginalized_poses) marg_poses_.emplace_back(k0.t_ns, ToIsometry(k0.x));
-  window_.keyframes.pop_front();
-  odometry_.TrimBefore(window_.keyframes.front().t_ns);
-  ++stats_.keyframes_marginalized;
+  if (window->anchor_keyframe_id == k0.id) window->anchor_keyframe_id = -1;  // carried in the prior now
+  if (tuning_.log_marginalized_bearings) log_.insert(log_.end(), log.begin(), log.end());
+  if (tuning_.log_marginalized_poses) poses_.emplace_back(k0.t_ns, ToIsometry(k0.x));
+  window->keyframes.pop_front();
+  return bearings_kept;
 }
 
 }  // namespace viwid::est
