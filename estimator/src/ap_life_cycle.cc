@@ -97,7 +97,8 @@ TriangulationOptions ApLifeCycle::TriangulationOptionsFor(const ApTrack& ap) con
 std::vector<Ray2> ApLifeCycle::CollectRays(const ApTrack& ap, const Window& window) const {
   std::vector<Ray2> rays;
   auto add_ray = [&](const Eigen::Isometry3d& wa, double z, bool ambiguous, int64_t t_ns) {
-    if (model_.EndfireFactor(z, ambiguous) > 2.0) return;  // near end-fire: no use for a first guess
+    if (model_.EndfireFactor(z, ambiguous) > 2.0)
+      return;  // near end-fire: no use for a first guess
     Ray2 r;
     r.t_ns = t_ns;
     r.origin = wa.translation().head<2>();
@@ -124,8 +125,9 @@ void ApLifeCycle::RemoveFromPrior(const ApTrack& ap, Window* window) {
   if (window->prior.Find(ap_key) < 0 && window->prior.Find(bias_key) < 0) return;
   std::unique_ptr<ceres::CostFunction> cost(MarginalPriorFactor::Create(window->prior));
   if (!cost) return;
-  MarginalizationResult res =
-      Marginalize({{cost.get(), nullptr, PriorBlocks(window, &aps_, tuning_.first_estimate_jacobians)}}, {ap_key, bias_key});
+  MarginalizationResult res = Marginalize(
+      {{cost.get(), nullptr, PriorBlocks(window, &aps_, tuning_.first_estimate_jacobians)}},
+      {ap_key, bias_key});
   if (res.ok) window->prior = std::move(res.prior);
 }
 
@@ -217,7 +219,8 @@ void ApLifeCycle::UpdateMaturity(Window* window) {
       // estimate) carries no information and, with its inflated σ, would
       // agree with any estimate: it neither supports nor contradicts one.
       if (ambiguous && tuning_.maturity_max_endfire_factor > 0.0 &&
-          std::max(model_.EndfireFactor(z, true), model_.EndfireFactor(PredictBearing(wa, x), true)) >
+          std::max(model_.EndfireFactor(z, true),
+                   model_.EndfireFactor(PredictBearing(wa, x), true)) >
               tuning_.maturity_max_endfire_factor) {
         return;
       }

@@ -37,8 +37,7 @@ double MeasurementModel::BearingSigma(const RawBearing& b, const Eigen::Isometry
   return b.sigma_rad * f;
 }
 
-std::vector<const RawBearing*> MeasurementModel::Representatives(const Keyframe& kf,
-                                                                 int ap) const {
+std::vector<const RawBearing*> MeasurementModel::Representatives(const Keyframe& kf, int ap) const {
   if (!kf.representatives_valid) {
     kf.representatives.clear();
     std::map<int, std::vector<int>> by_ap;

@@ -177,7 +177,7 @@ SolveReport ProblemBuilder::Solve(Window* window, std::vector<ApTrack>* aps,
     // Elimination order: poses oldest first, every other block, the newest
     // pose last. "Every other" comes from the problem itself, not from the
     // active APs: the marginal prior may still hold a block of an AP that is
-    // no longer active (a failed Marginalize in RemoveApFromPrior or at
+    // no longer active (a failed Marginalize in ApLifeCycle::RemoveFromPrior or at
     // dormancy keeps it), and an order that misses it never matches.
     std::vector<double*> poses;
     poses.reserve(keyframes.size());

@@ -1,15 +1,13 @@
-// Smoother: input handling, keyframes, outputs. The problem, marginalization
-// and AP life cycle are in smoother_problem.cc, smoother_marginalize.cc and
-// smoother_aps.cc.
+// Smoother (smoother.h): input handling and the gate, keyframes, the order
+// in which the parts run after a keyframe, the published pose, statistics.
 #include "viwid/estimator/smoother.h"
+
+#include <glog/logging.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
-#include <glog/logging.h>
-
-#include "viwid/estimator/ap_eviction.h"
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/pose_covariance.h"
@@ -209,7 +207,8 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
 }
 
 InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) {
-  if (window_.keyframes.empty() || b.t_ns < window_.keyframes.front().t_ns) return InputResult::kRejectedOutOfOrder;
+  if (window_.keyframes.empty() || b.t_ns < window_.keyframes.front().t_ns)
+    return InputResult::kRejectedOutOfOrder;
   auto it = std::upper_bound(window_.keyframes.begin(), window_.keyframes.end(), b.t_ns,
                              [](int64_t t, const Keyframe& k) { return t < k.t_ns; });
   Keyframe& kf = *(it - 1);
@@ -298,9 +297,10 @@ std::vector<std::pair<int64_t, Eigen::Isometry3d>> Smoother::WindowPoses() const
 EstimatorStats Smoother::Stats() const {
   EstimatorStats s = stats_;
   s.window_keyframes = static_cast<uint32_t>(window_.keyframes.size());
-  s.window_span_s =
-      window_.keyframes.empty() ? 0.0
-                         : 1e-9 * static_cast<double>(window_.keyframes.back().t_ns - window_.keyframes.front().t_ns);
+  s.window_span_s = window_.keyframes.empty()
+                        ? 0.0
+                        : 1e-9 * static_cast<double>(window_.keyframes.back().t_ns -
+                                                     window_.keyframes.front().t_ns);
   s.num_aps = static_cast<uint32_t>(aps_.tracks().size());
   s.num_aps_active = aps_.NumActive();
   s.aps_evicted = aps_.evicted();
@@ -341,8 +341,9 @@ void Smoother::ComputeApCovariances() const {
   // the last values stay until the next change.
   ApLifeCycle& aps = const_cast<Smoother*>(this)->aps_;
   aps.MarkCovariancesCurrent();
-  WithWindowCovariance(aps.CovarianceBlocks(),
-                       [&](const ceres::Covariance& covariance) { aps.ReadCovariances(covariance); });
+  WithWindowCovariance(aps.CovarianceBlocks(), [&](const ceres::Covariance& covariance) {
+    aps.ReadCovariances(covariance);
+  });
 }
 
 std::vector<ApEstimate> Smoother::ApMap() const {

@@ -24,10 +24,12 @@ void WindowMarginalizer::ComputeLeavingPoseCovariances(Window* window, std::vect
   // Only keyframes whose bearings will become fixed rays (to an AP not
   // mature) need it: once the APs are mapped this costs nothing.
   std::vector<Keyframe*> leaving;
-  for (size_t i = 0; i < window->keyframes.size() && policy.WindowTooLong(window->keyframes, i); ++i) {
+  for (size_t i = 0; i < window->keyframes.size() && policy.WindowTooLong(window->keyframes, i);
+       ++i) {
     Keyframe& kf = window->keyframes[i];
     for (const ApTrack& ap : *aps) {
-      if ((ap.state != ApState::kActive || !ap.mature) && !model_.Representatives(kf, ap.index).empty()) {
+      if ((ap.state != ApState::kActive || !ap.mature) &&
+          !model_.Representatives(kf, ap.index).empty()) {
         leaving.push_back(&kf);
         break;
       }
@@ -75,19 +77,24 @@ bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>*
   Keyframe& k1 = window->keyframes[1];
   std::vector<std::unique_ptr<ceres::CostFunction>> owned;
   std::vector<LinearizedFactor> factors;
-  auto pose_ref = [&](const Keyframe& kf) { return RefFor({BlockKind::kPose, kf.id}, window, aps); };
+  auto pose_ref = [&](const Keyframe& kf) {
+    return RefFor({BlockKind::kPose, kf.id}, window, aps);
+  };
   auto ap_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kAp, ap.index}, window, aps); };
-  auto bias_ref = [&](const ApTrack& ap) { return RefFor({BlockKind::kBias, ap.index}, window, aps); };
+  auto bias_ref = [&](const ApTrack& ap) {
+    return RefFor({BlockKind::kBias, ap.index}, window, aps);
+  };
   auto add = [&](ceres::CostFunction* cost, const ceres::LossFunction* loss,
                  std::vector<BlockRef> blocks) {
     owned.emplace_back(cost);
     factors.push_back({cost, loss, std::move(blocks)});
   };
 
-  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window->prior)) add(c, nullptr, PriorBlocks(window, aps, tuning_.first_estimate_jacobians));
+  if (ceres::CostFunction* c = MarginalPriorFactor::Create(window->prior))
+    add(c, nullptr, PriorBlocks(window, aps, tuning_.first_estimate_jacobians));
   if (window->anchor_keyframe_id == k0.id) {
-    add(PosePriorFactor::Create(window->anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma), nullptr,
-        {pose_ref(k0)});
+    add(PosePriorFactor::Create(window->anchor_pose, Matrix6d::Identity() / tuning_.anchor_sigma),
+        nullptr, {pose_ref(k0)});
   }
   add(OdometryFactor::Create(k1.prev_T_this, k1.sqrt_info), nullptr, {pose_ref(k0), pose_ref(k1)});
   if (ceres::CostFunction* v = model_.VerticalPrior(k0)) add(v, nullptr, {pose_ref(k0)});
@@ -162,7 +169,8 @@ bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>*
     window->anchor_keyframe_id = k1.id;
     window->anchor_pose = ToIsometry(k1.x);
   }
-  if (window->anchor_keyframe_id == k0.id) window->anchor_keyframe_id = -1;  // carried in the prior now
+  if (window->anchor_keyframe_id == k0.id)
+    window->anchor_keyframe_id = -1;  // carried in the prior now
   if (tuning_.log_marginalized_bearings) log_.insert(log_.end(), log.begin(), log.end());
   if (tuning_.log_marginalized_poses) poses_.emplace_back(k0.t_ns, ToIsometry(k0.x));
   window->keyframes.pop_front();

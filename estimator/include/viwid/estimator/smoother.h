@@ -1,10 +1,20 @@
-// The engine behind Estimator (estimator.h): window bookkeeping, problem
-// construction, solve, marginalization and AP life cycle. Exposed (beyond
-// the facade) so that tests can inspect the window, the prior and the
-// marginalization decisions.
-//
-// The data it works on (keyframes, AP tracks, the window) are in
-// window_state.h; the window policy in window_policy.h.
+// The engine behind Estimator (estimator.h), as the coordinator of the
+// parts that each do one job on the window (window_state.h):
+//   WindowPolicy (window_policy.h): when a keyframe is due, when the window
+//     is too long;
+//   ApLifeCycle (ap_life_cycle.h): the AP table — initialization, maturity,
+//     relocation, dormancy, the map;
+//   ProblemBuilder (problem_builder.h): the Ceres problem over the window and
+//     its solve;
+//   WindowMarginalizer (window_marginalization.h): the oldest keyframe into
+//     the prior or fixed-pose rays;
+//   MeasurementModel (measurement_model.h): a bearing's σ and representatives,
+//     the same for all of them.
+// The Smoother itself checks and buffers the inputs (odometry, bearings and
+// their gate), creates keyframes, runs the parts in order after each one,
+// keeps the published reference pose and its covariance, and counts.
+// Exposed (beyond the facade) so that tests can inspect the window, the
+// prior and the marginalization decisions.
 #pragma once
 
 #include <ceres/covariance.h>
@@ -25,8 +35,8 @@
 #include "viwid/estimator/estimator.h"
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/marginalization.h"
-#include "viwid/estimator/odometry_buffer.h"
 #include "viwid/estimator/measurement_model.h"
+#include "viwid/estimator/odometry_buffer.h"
 #include "viwid/estimator/pose.h"
 #include "viwid/estimator/problem_builder.h"
 #include "viwid/estimator/tuning.h"
@@ -58,7 +68,9 @@ class Smoother {
   const std::deque<Keyframe>& keyframes() const { return window_.keyframes; }
   const MarginalPrior& prior() const { return window_.prior; }
   const std::vector<ApTrack>& aps() const { return aps_.tracks(); }
-  const std::vector<MarginalizedBearing>& marginalized_bearings() const { return marginalizer_.bearings(); }
+  const std::vector<MarginalizedBearing>& marginalized_bearings() const {
+    return marginalizer_.bearings();
+  }
   const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& marginalized_poses() const {
     return marginalizer_.poses();
   }

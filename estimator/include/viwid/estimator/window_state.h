@@ -17,7 +17,6 @@
 #pragma once
 
 #include <Eigen/Geometry>
-
 #include <array>
 #include <cstdint>
 #include <deque>
