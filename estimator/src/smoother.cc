@@ -1,14 +1,13 @@
-// Smoother: input handling, keyframes, outputs. The problem, marginalization
-// and AP life cycle are in smoother_problem.cc, smoother_marginalize.cc and
-// smoother_aps.cc.
+// Smoother (smoother.h): input handling and the gate, keyframes, the order
+// in which the parts run after a keyframe, the published pose, statistics.
 #include "viwid/estimator/smoother.h"
-
-#include <algorithm>
-#include <cmath>
 
 #include <glog/logging.h>
 
-#include "viwid/estimator/ap_eviction.h"
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
 #include "viwid/estimator/factors/bearing_factor.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/pose_covariance.h"
@@ -45,28 +44,20 @@ Smoother::Smoother(const EstimatorOptions& options, const EstimatorTuning& tunin
 
 Smoother::~Smoother() = default;
 
-bool Smoother::KeyframeDue(const OdometrySample& s) const {
-  const Keyframe& kf = keyframes_.back();
-  if (1e-9 * static_cast<double>(s.t_ns - kf.t_ns) >= options_.keyframe_interval_s) return true;
-  const Eigen::Isometry3d d = kf.odom_T_body.inverse() * s.odom_T_body;
-  if (d.translation().norm() >= options_.keyframe_translation_m) return true;
-  return Eigen::AngleAxisd(d.linear()).angle() >= options_.keyframe_rotation_rad;
-}
-
 void Smoother::CreateKeyframe(const OdometrySample& s) {
   Keyframe kf;
   kf.id = next_keyframe_id_++;
   kf.t_ns = s.t_ns;
   kf.odom_T_body = s.odom_T_body;
-  if (keyframes_.empty()) {
+  if (window_.keyframes.empty()) {
     // Gauge: the world frame is the odometry frame at the first pose.
     kf.x = ToPoseBlock(s.odom_T_body);
-    if (prior_.empty()) {
-      anchor_keyframe_id_ = kf.id;
-      anchor_pose_ = s.odom_T_body;
+    if (window_.prior.empty()) {
+      window_.anchor_keyframe_id = kf.id;
+      window_.anchor_pose = s.odom_T_body;
     }
   } else {
-    const Keyframe& prev = keyframes_.back();
+    const Keyframe& prev = window_.keyframes.back();
     std::optional<RelativeMotion> m = odometry_.Compose(prev.t_ns, s.t_ns, options_);
     CHECK(m.has_value()) << "odometry buffer does not cover the keyframe interval";
     kf.has_prev = true;
@@ -82,7 +73,7 @@ void Smoother::CreateKeyframe(const OdometrySample& s) {
     kf.sqrt_info = SqrtInformation(m->covariance);
     kf.x = ToPoseBlock(ToIsometry(prev.x) * m->i_T_j);
   }
-  keyframes_.push_back(std::move(kf));
+  window_.keyframes.push_back(std::move(kf));
 }
 
 PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* result) {
@@ -102,9 +93,9 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
 
   odometry_.Add(sample);
   last_odometry_ns_ = sample.t_ns;
-  if (keyframes_.empty()) {
+  if (window_.keyframes.empty()) {
     CreateKeyframe(sample);
-    SetReference(keyframes_.back(), std::nullopt);  // no solve yet: covariance unknown
+    SetReference(window_.keyframes.back(), std::nullopt);  // no solve yet: covariance unknown
   } else if (since_reference_) {
     since_reference_->Add(sample);
   }
@@ -114,7 +105,7 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
     pending_.pop_front();
     ProcessBearing(p.b, p.ap);
   }
-  if (KeyframeDue(sample)) {
+  if (policy_.KeyframeDue(window_.keyframes.back(), sample)) {
     CreateKeyframe(sample);
     AfterKeyframe();
   }
@@ -122,20 +113,26 @@ PoseOutput Smoother::AddOdometry(const OdometrySample& sample, InputResult* resu
 }
 
 void Smoother::AfterKeyframe() {
-  if (options_.batch && keyframes_.size() > 200 &&
-      keyframes_.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
+  if (options_.batch && window_.keyframes.size() > 200 &&
+      window_.keyframes.back().id % std::max(1, tuning_.batch_solve_every_keyframes) != 0) {
     return;
   }
-  TryInitializeAps();
+  aps_.TryInitialize(&window_);
   Solve();
-  UpdateMaturity();
+  aps_.UpdateMaturity(&window_);
   if (!options_.batch) {
-    ComputeLeavingPoseCovariances();
-    while (WindowTooLong(0)) MarginalizeOldest();
-    UpdateDormancy(keyframes_.back().t_ns);
+    marginalizer_.ComputeLeavingPoseCovariances(&window_, &aps_.tracks(), policy_, builder_);
+    while (policy_.WindowTooLong(window_.keyframes, 0)) MarginalizeOldest();
+    aps_.UpdateDormancy(window_.keyframes.back().t_ns, &window_);
   }
-  const Keyframe& kf = keyframes_.back();
+  const Keyframe& kf = window_.keyframes.back();
   SetReference(kf, solved_newest_id_ == kf.id ? solved_newest_cov_ : std::nullopt);
+}
+
+void Smoother::MarginalizeOldest() {
+  if (!marginalizer_.MarginalizeOldest(&window_, &aps_.tracks())) ++stats_.solve_failures;
+  odometry_.TrimBefore(window_.keyframes.front().t_ns);
+  ++stats_.keyframes_marginalized;
 }
 
 void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& tangent_cov) {
@@ -167,37 +164,16 @@ void Smoother::SetReference(const Keyframe& kf, const std::optional<Matrix6d>& t
   since_reference_.emplace(start, options_);
 }
 
-bool Smoother::WindowTooLong(size_t first) const {
-  const size_t n = keyframes_.size() - std::min(first, keyframes_.size());
-  if (n <= 2) return false;
-  const double span = 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_[first].t_ns);
-  return span > options_.window_s || (options_.max_keyframes > 0 && n > options_.max_keyframes);
-}
-
 int Smoother::FindOrCreateAp(const std::string& id, int64_t t_ns, InputResult* reject) {
-  auto it = ap_index_.find(id);
-  if (it != ap_index_.end()) return it->second;
-  int index = static_cast<int>(aps_.size());
-  if (aps_.size() >= options_.max_aps) {
-    // Full: a buffering entry gives way (ap_eviction.h), else refused.
-    index = PickApToEvict(aps_);
-    if (index < 0) {
-      *reject = InputResult::kRejectedTooManyAps;
-      return -1;
-    }
-    EvictAp(index);
+  bool evicted = false;
+  const int index = aps_.FindOrCreate(id, t_ns, &window_, reject, &evicted);
+  if (evicted) {
+    // The slot is reused by the new AP: none of the evicted one's pending
+    // bearings may stay attached to it.
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [&](const Pending& p) { return p.ap == index; }),
+                   pending_.end());
   }
-  ApTrack ap;
-  ap.id = id;
-  ap.index = index;
-  ap.first_seen_ns = t_ns;
-  ap.last_seen_ns = t_ns;
-  if (index == static_cast<int>(aps_.size())) {
-    aps_.push_back(std::move(ap));
-  } else {
-    aps_[index] = std::move(ap);
-  }
-  ap_index_[id] = index;
   return index;
 }
 
@@ -208,16 +184,16 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
     return InputResult::kRejectedInvalid;
   }
   if (b.rssi_dbm != 0.0 && b.rssi_dbm < options_.min_rssi_dbm) return InputResult::kRejectedLowRssi;
-  if (keyframes_.empty()) return InputResult::kRejectedNoOdometry;
-  if (b.t_ns < keyframes_.front().t_ns) {
-    return stats_.keyframes_marginalized == 0 && prior_.empty()
+  if (window_.keyframes.empty()) return InputResult::kRejectedNoOdometry;
+  if (b.t_ns < window_.keyframes.front().t_ns) {
+    return stats_.keyframes_marginalized == 0 && window_.prior.empty()
                ? InputResult::kRejectedNoOdometry
                : InputResult::kRejectedOutOfOrder;
   }
   InputResult reject = InputResult::kAccepted;
   const int ap = FindOrCreateAp(b.ap_id, b.t_ns, &reject);
   if (ap < 0) return reject;
-  aps_[ap].heard_seq = ++bearings_heard_;
+  aps_.MarkHeard(ap);
   BearingMeasurement m = b;
   m.azimuth_rad = WrapAngle(b.azimuth_rad);
   if (m.t_ns > last_odometry_ns_) {
@@ -231,8 +207,9 @@ InputResult Smoother::AddBearing(const BearingMeasurement& b) {
 }
 
 InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) {
-  if (keyframes_.empty() || b.t_ns < keyframes_.front().t_ns) return InputResult::kRejectedOutOfOrder;
-  auto it = std::upper_bound(keyframes_.begin(), keyframes_.end(), b.t_ns,
+  if (window_.keyframes.empty() || b.t_ns < window_.keyframes.front().t_ns)
+    return InputResult::kRejectedOutOfOrder;
+  auto it = std::upper_bound(window_.keyframes.begin(), window_.keyframes.end(), b.t_ns,
                              [](int64_t t, const Keyframe& k) { return t < k.t_ns; });
   Keyframe& kf = *(it - 1);
   const std::optional<Eigen::Isometry3d> odom_T_body = odometry_.PoseAt(b.t_ns);
@@ -245,23 +222,15 @@ InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) 
   rb.ambiguous = b.front_back_ambiguous;
   rb.k_T_array = kf.odom_T_body.inverse() * (*odom_T_body) * options_.body_T_array;
 
-  ApTrack& ap = aps_[ap_index];
+  ApTrack& ap = aps_.tracks()[ap_index];
   ap.last_seen_ns = std::max(ap.last_seen_ns, b.t_ns);
   const Eigen::Isometry3d world_T_array = ToIsometry(kf.x) * rb.k_T_array;
   if (ap.state == ApState::kDormant) {
     ap.state = ApState::kActive;  // back from the persistent map (map_prior set)
   }
-  if (ap.state == ApState::kBuffering && options_.ap_init == ApInitMethod::kRssiPeak &&
-      b.rssi_dbm != 0.0) {
+  if (aps_.InitializesFromRssi(ap) && b.rssi_dbm != 0.0) {
     const Eigen::Isometry3d world_T_body = ToIsometry(kf.x) * kf.odom_T_body.inverse() * (*odom_T_body);
-    const std::optional<Eigen::Vector3d> peak =
-        ap.rssi.Update(b.t_ns, b.rssi_dbm, world_T_body.translation(), tuning_.rssi);
-    if (peak) {
-      // The paper's ≤ 0.1 m perturbation, deterministic per AP.
-      const double a = 2.399963 * (ap.index + 1);
-      const Eigen::Vector2d xy = peak->head<2>() + 0.07 * Eigen::Vector2d(std::cos(a), std::sin(a));
-      InitializeAp(&ap, xy, tuning_.rssi_init_sigma_m, b.t_ns);
-    }
+    aps_.AddRssiSample(&ap, b.t_ns, b.rssi_dbm, world_T_body.translation());
   }
   if (ap.state == ApState::kActive && ap.mature && options_.gate_rad < M_PI) {
     const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
@@ -297,7 +266,7 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
   out.t_ns = sample.t_ns;
   out.map_T_odom = map_T_odom_;
   out.map_T_body = map_T_odom_ * sample.odom_T_body;
-  out.initialized = !keyframes_.empty();
+  out.initialized = !window_.keyframes.empty();
   // The reference keyframe's covariance carried along the odometry since it
   // to this sample: the newest sample added (AddOdometry's answer) or one
   // after it (the daemon publishes before adding); older ones: unknown.
@@ -312,8 +281,7 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
     }
   }
   out.degraded = degraded_;
-  uint32_t active = 0;
-  for (const ApTrack& ap : aps_) active += ap.state == ApState::kActive ? 1 : 0;
+  const uint32_t active = aps_.NumActive();
   out.num_aps = active;
   out.wifi_corrected = active > 0;
   return out;
@@ -321,31 +289,32 @@ PoseOutput Smoother::CorrectedPose(const OdometrySample& sample) const {
 
 std::vector<std::pair<int64_t, Eigen::Isometry3d>> Smoother::WindowPoses() const {
   std::vector<std::pair<int64_t, Eigen::Isometry3d>> out;
-  out.reserve(keyframes_.size());
-  for (const Keyframe& kf : keyframes_) out.emplace_back(kf.t_ns, ToIsometry(kf.x));
+  out.reserve(window_.keyframes.size());
+  for (const Keyframe& kf : window_.keyframes) out.emplace_back(kf.t_ns, ToIsometry(kf.x));
   return out;
 }
 
 EstimatorStats Smoother::Stats() const {
   EstimatorStats s = stats_;
-  s.window_keyframes = static_cast<uint32_t>(keyframes_.size());
-  s.window_span_s =
-      keyframes_.empty() ? 0.0
-                         : 1e-9 * static_cast<double>(keyframes_.back().t_ns - keyframes_.front().t_ns);
-  s.num_aps = static_cast<uint32_t>(aps_.size());
-  s.num_aps_active = 0;
-  for (const ApTrack& ap : aps_) s.num_aps_active += ap.state == ApState::kActive ? 1 : 0;
-  s.prior_dimension = static_cast<uint32_t>(prior_.A.rows());
+  s.window_keyframes = static_cast<uint32_t>(window_.keyframes.size());
+  s.window_span_s = window_.keyframes.empty()
+                        ? 0.0
+                        : 1e-9 * static_cast<double>(window_.keyframes.back().t_ns -
+                                                     window_.keyframes.front().t_ns);
+  s.num_aps = static_cast<uint32_t>(aps_.tracks().size());
+  s.num_aps_active = aps_.NumActive();
+  s.aps_evicted = aps_.evicted();
+  s.prior_dimension = static_cast<uint32_t>(window_.prior.A.rows());
   return s;
 }
 
 void Smoother::Reset(bool keep_map) {
   if (keep_map) ComputeApCovariances();
-  keyframes_.clear();
+  window_.keyframes.clear();
   pending_.clear();
   odometry_.Clear();
-  prior_ = MarginalPrior();
-  anchor_keyframe_id_ = -1;
+  window_.prior = MarginalPrior();
+  window_.anchor_keyframe_id = -1;
   map_T_odom_ = Eigen::Isometry3d::Identity();
   solved_newest_cov_.reset();
   solved_newest_id_ = -1;
@@ -353,26 +322,66 @@ void Smoother::Reset(bool keep_map) {
   since_reference_.reset();
   last_odometry_ns_ = 0;
   degraded_ = false;
-  marg_log_.clear();
-  marg_poses_.clear();
-  if (!keep_map) {
-    aps_.clear();
-    ap_index_.clear();
-  } else {
-    for (ApTrack& ap : aps_) {
-      if (ap.state == ApState::kBuffering) {
-        ap.rssi.Reset();
-        ap.fixed_rays.clear();
-        ap.observations = 0;
-        continue;
-      }
-      ap.state = ApState::kDormant;
-      ap.map_prior = std::make_pair(Eigen::Vector3d(ap.x[0], ap.x[1], ap.x[2]), ap.covariance);
-      ap.fixed_rays.clear();
-      ap.init_prior_sigma_m = 0.0;
-    }
+  marginalizer_.ClearLogs();
+  aps_.Reset(keep_map);
+}
+
+bool Smoother::WithWindowCovariance(
+    const std::vector<const double*>& blocks,
+    const std::function<void(const ceres::Covariance&)>& read) const {
+  // ceres::Covariance only evaluates the problem; the const_cast lets it see
+  // the parameter memory, nothing is modified.
+  Smoother* self = const_cast<Smoother*>(this);
+  return builder_.WithCovariance(&self->window_, &self->aps_.tracks(), blocks, read);
+}
+
+void Smoother::ComputeApCovariances() const {
+  if (aps_.covariances_current() || window_.keyframes.empty()) return;
+  // Current even when the covariance cannot be computed (rank deficient):
+  // the last values stay until the next change.
+  ApLifeCycle& aps = const_cast<Smoother*>(this)->aps_;
+  aps.MarkCovariancesCurrent();
+  WithWindowCovariance(aps.CovarianceBlocks(), [&](const ceres::Covariance& covariance) {
+    aps.ReadCovariances(covariance);
+  });
+}
+
+std::vector<ApEstimate> Smoother::ApMap() const {
+  ComputeApCovariances();
+  return aps_.Map();
+}
+
+void Smoother::LoadApMap(const std::vector<ApEstimate>& aps) {
+  for (const ApEstimate& e : aps) {
+    if (e.ap_id.empty() || !e.position.allFinite() || !e.covariance.allFinite()) continue;
+    InputResult reject = InputResult::kAccepted;
+    const int idx = FindOrCreateAp(e.ap_id, e.first_seen_ns, &reject);
+    if (idx < 0) continue;
+    aps_.LoadMapEntry(idx, e);
   }
-  ap_cov_valid_ = false;
+  aps_.InvalidateCovariances();
+}
+
+void Smoother::Solve(int max_iterations) {
+  if (window_.keyframes.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SolveReport report = builder_.Solve(&window_, &aps_.tracks(), max_iterations);
+  if (!report.ok) {
+    ++stats_.solve_failures;
+    degraded_ = true;
+  } else {
+    degraded_ = false;
+  }
+  ++stats_.solves;
+  stats_.last_solve_iterations = report.iterations;
+  stats_.num_parameter_blocks = report.parameter_blocks;
+  stats_.num_residual_blocks = report.residual_blocks;
+  stats_.last_solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  aps_.InvalidateCovariances();
+  solved_newest_id_ = window_.keyframes.back().id;
+  solved_newest_cov_ = report.newest_covariance;
+  if (report.covariance_unavailable) ++stats_.pose_covariance_unavailable;
 }
 
 }  // namespace viwid::est
