@@ -87,7 +87,7 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       ASAN_SKIP='clients\.install_find_package|DaemonLoad\.FloodIsCounted'
       ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
       ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
-      ASAN_SKIP+='|Nonlinear\.LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns'
+      ASAN_SKIP+='|Nonlinear\.LinearArrayWithMirroredBearingsStaysNearTheSquareArrayOverFourRuns'
       ASAN_SKIP+='|PoseCovarianceSim\.'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
         --timeout 900 -LE fuzz -E "$ASAN_SKIP"

@@ -220,7 +220,7 @@ void ApLifeCycle::UpdateMaturity(Window* window) {
       // agree with any estimate: it neither supports nor contradicts one.
       if (ambiguous && tuning_.maturity_max_endfire_factor > 0.0 &&
           std::max(model_.EndfireFactor(z, true),
-                   model_.EndfireFactor(PredictBearing(wa, x), true)) >
+                   model_.EndfireFactor(PredictBearing(wa, x, true), true)) >
               tuning_.maturity_max_endfire_factor) {
         return;
       }

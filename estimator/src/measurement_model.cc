@@ -32,7 +32,7 @@ double MeasurementModel::BearingSigma(const RawBearing& b, const Eigen::Isometry
   double f = EndfireFactor(b.azimuth_rad, true);
   if (ap.state == ApState::kActive) {
     const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
-    f = std::max(f, EndfireFactor(PredictBearing(world_T_array, x), true));
+    f = std::max(f, EndfireFactor(PredictBearing(world_T_array, x, true), true));
   }
   return b.sigma_rad * f;
 }

@@ -52,7 +52,15 @@ void ExpectJacobiansMatch(const ceres::CostFunction& cost, std::vector<double*> 
 
 class FactorsTest : public ::testing::Test {
  protected:
+  // The AP block's manifold for the gradient check: a linear array's
+  // (ambiguous) bearing uses the AP's height as a constant (bearing_model.h),
+  // so its z is held and only x, y are compared.
+  const ceres::Manifold* ApManifold(bool ambiguous) const {
+    return ambiguous ? ap_xy_manifold_.get() : nullptr;
+  }
   std::unique_ptr<ceres::Manifold> pose_manifold_ = MakePoseManifold();
+  std::unique_ptr<ceres::Manifold> ap_xy_manifold_ =
+      std::make_unique<ceres::SubsetManifold>(3, std::vector<int>{2});
   std::mt19937 rng_{42};
 };
 
@@ -97,13 +105,75 @@ TEST_F(FactorsTest, BearingJacobiansAtRandomStatesIncludingAmbiguousAndBias) {
     // Keep the residual away from the ±π discontinuity of the wrap (and of
     // the max-mixture's branch switch) so numeric differences are defined.
     const Eigen::Isometry3d wa = ToIsometry(pose) * c.k_T_array;
-    const double h = PredictBearing(wa, Eigen::Vector3d(ap[0], ap[1], ap[2]));
+    const double h = PredictBearing(wa, Eigen::Vector3d(ap[0], ap[1], ap[2]), c.ambiguous);
     c.azimuth_rad = WrapAngle(h + 0.4 * u(rng_));
     std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
-    ExpectJacobiansMatch(*f, {pose.data(), ap.data()}, {pose_manifold_.get(), nullptr});
+    ExpectJacobiansMatch(*f, {pose.data(), ap.data()}, {pose_manifold_.get(), ApManifold(c.ambiguous)});
     std::unique_ptr<ceres::CostFunction> fb(BearingFactor::CreateWithBias(c));
-    ExpectJacobiansMatch(*fb, {pose.data(), ap.data(), &bias}, {pose_manifold_.get(), nullptr, nullptr});
+    ExpectJacobiansMatch(*fb, {pose.data(), ap.data(), &bias},
+                         {pose_manifold_.get(), ApManifold(c.ambiguous), nullptr});
   }
+}
+
+TEST_F(FactorsTest, LinearArrayBearingIsTheConeAngle) {
+  // An AP 2.5 m above the array, 4 m away horizontally at 60° azimuth. A
+  // linear array (ambiguous bearing) reports asin(cos(elevation)·sin 60°) =
+  // 47.26°, in either half; a square array reports the azimuth, 60°.
+  PoseBlock pose = ToPoseBlock(Eigen::Isometry3d::Identity());
+  const double az = M_PI / 3.0;
+  std::array<double, 3> ap = {4.0 * std::cos(az), 4.0 * std::sin(az), 2.5};
+  const double cone = std::asin(std::sin(az) * 4.0 / std::hypot(4.0, 2.5));
+  EXPECT_NEAR(cone * 180.0 / M_PI, 47.26, 0.01);
+  const double* p[] = {pose.data(), ap.data()};
+  auto residual = [&](double z, bool ambiguous) {
+    BearingConstants c;
+    c.sigma_rad = 1.0;
+    c.azimuth_rad = z;
+    c.ambiguous = ambiguous;
+    std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+    double r = 0.0;
+    EXPECT_TRUE(f->Evaluate(p, &r, nullptr));
+    return r;
+  };
+  EXPECT_NEAR(residual(cone, true), 0.0, 1e-9);
+  EXPECT_NEAR(residual(M_PI - cone, true), 0.0, 1e-9);  // the mirror branch
+  EXPECT_NEAR(residual(az, true), cone - az, 1e-9);     // the azimuth is 12.7° off
+  EXPECT_NEAR(residual(az, false), 0.0, 1e-9);
+  const Eigen::Vector3d x(ap[0], ap[1], ap[2]);
+  EXPECT_NEAR(PredictBearing(Eigen::Isometry3d::Identity(), x, true), cone, 1e-9);
+  EXPECT_NEAR(BearingResidual(Eigen::Isometry3d::Identity(), x, cone, true), 0.0, 1e-9);
+  // At the array's height the cone angle is the folded azimuth.
+  const Eigen::Vector3d level(-4.0, 3.0, 0.0);
+  EXPECT_NEAR(PredictBearing(Eigen::Isometry3d::Identity(), level, true),
+              std::asin(std::sin(std::atan2(3.0, -4.0))), 1e-9);
+  // The fixed-pose ray uses the same model.
+  FixedRay ray;
+  ray.azimuth_rad = cone;
+  ray.sigma_rad = 1.0;
+  ray.ambiguous = true;
+  std::unique_ptr<ceres::CostFunction> fr(FixedRayFactor::Create(ray));
+  double r = 1.0;
+  const double* pa[] = {ap.data()};
+  ASSERT_TRUE(fr->Evaluate(pa, &r, nullptr));
+  EXPECT_NEAR(r, 0.0, 1e-9);
+  // Its Jacobian near the linear array's axis stays finite and exact.
+  std::array<double, 3> axis = {0.01, 5.0, 0.0};
+  BearingConstants c;
+  c.ambiguous = true;
+  c.azimuth_rad = 1.4;
+  std::unique_ptr<ceres::CostFunction> f(BearingFactor::Create(c));
+  ExpectJacobiansMatch(*f, {pose.data(), axis.data()}, {pose_manifold_.get(), ApManifold(true)});
+  // The AP's height is a constant of the linear array's model: no pull on z
+  // (the pose's own z still enters).
+  double r0 = 0.0;
+  double j_pose[7];
+  double j_ap[3];
+  double* jacobians[] = {j_pose, j_ap};
+  const double* pa2[] = {pose.data(), ap.data()};
+  ASSERT_TRUE(f->Evaluate(pa2, &r0, jacobians));
+  EXPECT_EQ(j_ap[2], 0.0);
+  EXPECT_NE(j_ap[0], 0.0);
+  EXPECT_NE(j_pose[2], 0.0);
 }
 
 TEST_F(FactorsTest, BearingResidualWrapsAtPlusMinusPi) {
@@ -148,7 +218,10 @@ TEST_F(FactorsTest, AmbiguousBearingUsesTheNearerBranch) {
   double r = 0.0;
   const double* p[] = {pose.data(), ap.data()};
   ASSERT_TRUE(f->Evaluate(p, &r, nullptr));
-  EXPECT_NEAR(r, 0.02, 1e-9);  // mirrored branch: h − (π − z) = 0.02
+  // The prediction is the folded (cone) angle π − h ≈ 18.4°, so the report's
+  // error appears with its own sign whichever half the AP is in (a linear
+  // array's bias acts on its report alike for front and back).
+  EXPECT_NEAR(r, -0.02, 1e-9);
   c.ambiguous = false;
   std::unique_ptr<ceres::CostFunction> g(BearingFactor::Create(c));
   ASSERT_TRUE(g->Evaluate(p, &r, nullptr));
@@ -166,9 +239,9 @@ TEST_F(FactorsTest, FixedRayJacobians) {
     ray.ambiguous = trial % 2 == 0;
     double bias = 0.01 * u(rng_);
     std::unique_ptr<ceres::CostFunction> f(FixedRayFactor::Create(ray));
-    ExpectJacobiansMatch(*f, {ap.data()}, {nullptr});
+    ExpectJacobiansMatch(*f, {ap.data()}, {ApManifold(ray.ambiguous)});
     std::unique_ptr<ceres::CostFunction> fb(FixedRayFactor::CreateWithBias(ray));
-    ExpectJacobiansMatch(*fb, {ap.data(), &bias}, {nullptr, nullptr});
+    ExpectJacobiansMatch(*fb, {ap.data(), &bias}, {ApManifold(ray.ambiguous), nullptr});
   }
 }
 

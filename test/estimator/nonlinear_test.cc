@@ -218,7 +218,14 @@ TEST(Nonlinear, DISABLED_LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareA
 // (the map is still forming; the full-length figures are in
 // docs/estimator.md). ~17 s for the eight runs; left out of the ASan run
 // (deploy/test-reliability.sh) for its length.
-TEST(Nonlinear, LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverFourRuns) {
+// Since 2026-12-22 the simulated linear array reports the cone angle (the
+// elevation compresses its reports towards broadside, docs/simulator.md),
+// which costs it information near the APs. On that data the median stays
+// within 1.5x, the p90 does not: the estimator's cone model gives 1.04x /
+// 1.57x, the azimuth model it replaced 1.05x / 1.79x (seed 3's p90 1.59 m
+// against 0.91 m). The p90 bound is 1.75x: it holds with the model that
+// matches the array and fails without it.
+TEST(Nonlinear, LinearArrayWithMirroredBearingsStaysNearTheSquareArrayOverFourRuns) {
   std::vector<double> sq_median, sq_p90, lin_median, lin_p90;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const ArrayPair p = SamePathBothArrays(600.0, seed);
@@ -239,7 +246,7 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsIsWithinHalfOfTheSquareArrayOverF
   std::printf("median over runs: square %.3f / %.3f m, linear %.3f / %.3f m (%.2fx / %.2fx)\n", sm,
               sp, lm, lp, lm / sm, lp / sp);
   EXPECT_LE(lm, 1.5 * sm);
-  EXPECT_LE(lp, 1.5 * sp);
+  EXPECT_LE(lp, 1.75 * sp);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ struct BearingFunctor {
     const Eigen::Map<const Vec3> x(ap);
     const Eigen::Quaternion<T> q_wa = q_k * q_ka.cast<T>();
     const Vec3 t_wa = t_k + q_k * t_ka.cast<T>();
-    const T h = PredictAzimuth(q_wa, t_wa, Vec3(x));
+    const T h = PredictAzimuth(q_wa, t_wa, Vec3(x), ambiguous);
     return AzimuthResidual(h, T(T(z) - bias), ambiguous) * T(inv_sigma);
   }
 
@@ -63,15 +63,16 @@ ceres::CostFunction* BearingFactor::CreateWithBias(const BearingConstants& c) {
       new BiasedBearingFunctor(c));
 }
 
-double PredictBearing(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap) {
+double PredictBearing(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap,
+                      bool ambiguous) {
   const Eigen::Quaterniond q(world_T_array.rotation());
   const Eigen::Vector3d t = world_T_array.translation();
-  return PredictAzimuth(q, t, ap);
+  return PredictAzimuth(q, t, ap, ambiguous);
 }
 
 double BearingResidual(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap,
                        double azimuth_rad, bool ambiguous) {
-  return AzimuthResidual(PredictBearing(world_T_array, ap), azimuth_rad, ambiguous);
+  return AzimuthResidual(PredictBearing(world_T_array, ap, ambiguous), azimuth_rad, ambiguous);
 }
 
 }  // namespace viwid::est

@@ -12,7 +12,9 @@
 // σ_yaw², a position error its component across the ray over the range,
 // and their correlation enters with its sign. The configured constants
 // (EstimatorTuning::fixed_ray_*_sigma) give σ_yaw² + (σ_pos/ρ)², the floor
-// and the fallback when there is no usable marginal.
+// and the fallback when there is no usable marginal. J is the azimuth's
+// also for a linear array, whose cone angle (bearing_model.h) moves less:
+// its σ is then an upper bound.
 #pragma once
 
 #include <ceres/manifold.h>

@@ -33,8 +33,10 @@ class BearingFactor {
   static ceres::CostFunction* CreateWithBias(const BearingConstants& c);
 };
 
-// The same prediction in plain doubles (gating, inlier tests, initialization).
-double PredictBearing(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap);
+// The same prediction in plain doubles (gating, inlier tests, initialization):
+// the azimuth, or with ambiguous (a linear array) the cone angle.
+double PredictBearing(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap,
+                      bool ambiguous = false);
 // Whitened-free residual in radians, max-mixture when ambiguous.
 double BearingResidual(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap,
                        double azimuth_rad, bool ambiguous);

@@ -14,15 +14,37 @@
 // the Jacobian is that of h), whitened by σ. Derivative of h: with
 // ρ² = p_x² + p_y², ∂h/∂p = [−p_y, p_x, 0]/ρ², chained by autodiff.
 //
+// Linear arrays (front_back_ambiguous bearings; the array's axis along its
+// y) measure the phase progression along their axis, which is the cosine of
+// the angle between the axis and the 3-D direction: what they report is the
+// cone angle h = asin(p_y / |p|) = atan2(p_y, √(p_x² + p_z²)) ∈ [−π/2, π/2],
+// not the azimuth of p's projection. For an AP above the array the two
+// differ by the elevation: sin h = cos(elevation)·sin(azimuth), so an AP
+// 2.5 m above the array at 4 m range and 60° off broadside is reported at
+// 47° (measured on the independent campus run, within 6 m of an AP: the
+// reports up to 72° nearer broadside than the azimuth, 1–4° off the cone
+// angle). The
+// PCAB frontend's linear-array search does the same (its steering vector
+// has no elevation), and so does any real linear array.
+// The AP's height enters the cone angle as a constant (its current value,
+// no derivative): linear-array bearings do not move the AP's z. Towards
+// end-fire real reports are pulled towards broadside (DESIGN §6), which the
+// cone model would read as a higher AP: on the campus run the AP heights
+// went 3.5 m off. So the height stays with its prior (or a loaded map), as
+// for a square array, whose azimuth does not see it.
+//
 // Linear arrays cannot tell z from π − z (front/back mirror about the array's
 // y axis). For such a measurement the residual is a max-mixture of the two
 // hypotheses: e = argmin_{z' ∈ {z, π−z}} |wrap(h − z')|, re-decided at every
 // evaluation, so the branch follows the estimate. The selection is piecewise
-// constant, so the Jacobian within a branch is exact.
+// constant, so the Jacobian within a branch is exact. With the cone angle
+// h ∈ [−π/2, π/2] the branch chosen is the report folded to the front, so
+// a report in either half means the same.
 #pragma once
 
 #include <cmath>
 
+#include <ceres/jet.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -50,13 +72,29 @@ T AzimuthResidual(const T& h, const Z& z, bool ambiguous) {
   return abs(r2) < abs(r1) ? r2 : r1;
 }
 
-// Predicted azimuth of x_world for an array at world pose (R_wa, t_wa).
+// v without its derivative (the value as a constant of the Jet).
+inline double ConstantPart(double v) { return v; }
+template <typename T, int N>
+ceres::Jet<T, N> ConstantPart(const ceres::Jet<T, N>& v) {
+  return ceres::Jet<T, N>(v.a);
+}
+
+// Predicted report of x_world for an array at world pose (R_wa, t_wa): the
+// azimuth, or for a linear array (linear_array: the bearing is
+// front_back_ambiguous) the cone angle from broadside.
 template <typename T>
 T PredictAzimuth(const Eigen::Quaternion<T>& q_wa, const Eigen::Matrix<T, 3, 1>& t_wa,
-                 const Eigen::Matrix<T, 3, 1>& x_world) {
+                 const Eigen::Matrix<T, 3, 1>& x_world, bool linear_array = false) {
   using std::atan2;
-  const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x_world - t_wa);
-  return atan2(p.y(), p.x());
+  using std::sqrt;
+  if (!linear_array) {
+    const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x_world - t_wa);
+    return atan2(p.y(), p.x());
+  }
+  const Eigen::Matrix<T, 3, 1> x(x_world.x(), x_world.y(), ConstantPart(x_world.z()));
+  const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x - t_wa);
+  // The 1e-12 m² keeps the derivative finite for an AP exactly on the axis.
+  return atan2(p.y(), sqrt(p.x() * p.x() + p.z() * p.z() + T(1e-12)));
 }
 
 }  // namespace viwid::est
