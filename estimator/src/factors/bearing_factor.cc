@@ -23,7 +23,7 @@ struct BearingFunctor {
     const Eigen::Map<const Vec3> x(ap);
     const Eigen::Quaternion<T> q_wa = q_k * q_ka.cast<T>();
     const Vec3 t_wa = t_k + q_k * t_ka.cast<T>();
-    const T h = PredictAzimuth(q_wa, t_wa, Vec3(x), ambiguous);
+    const T h = PredictReport(q_wa, t_wa, Vec3(x), ambiguous);
     return AzimuthResidual(h, T(T(z) - bias), ambiguous) * T(inv_sigma);
   }
 
@@ -67,7 +67,7 @@ double PredictBearing(const Eigen::Isometry3d& world_T_array, const Eigen::Vecto
                       bool ambiguous) {
   const Eigen::Quaterniond q(world_T_array.rotation());
   const Eigen::Vector3d t = world_T_array.translation();
-  return PredictAzimuth(q, t, ap, ambiguous);
+  return PredictReport(q, t, ap, ambiguous);
 }
 
 double BearingResidual(const Eigen::Isometry3d& world_T_array, const Eigen::Vector3d& ap,

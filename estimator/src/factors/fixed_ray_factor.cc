@@ -19,7 +19,7 @@ struct FixedRayFunctor {
   T Residual(const T* ap, const T& bias) const {
     using Vec3 = Eigen::Matrix<T, 3, 1>;
     const Eigen::Map<const Vec3> x(ap);
-    const T h = PredictAzimuth(q_wa.cast<T>(), Vec3(t_wa.cast<T>()), Vec3(x), ambiguous);
+    const T h = PredictReport(q_wa.cast<T>(), Vec3(t_wa.cast<T>()), Vec3(x), ambiguous);
     return AzimuthResidual(h, T(T(z) - bias), ambiguous) * T(inv_sigma);
   }
   template <typename T>

@@ -79,22 +79,34 @@ ceres::Jet<T, N> ConstantPart(const ceres::Jet<T, N>& v) {
   return ceres::Jet<T, N>(v.a);
 }
 
-// Predicted report of x_world for an array at world pose (R_wa, t_wa): the
-// azimuth, or for a linear array (linear_array: the bearing is
-// front_back_ambiguous) the cone angle from broadside.
+// Predicted azimuth of x_world for an array at world pose (R_wa, t_wa).
 template <typename T>
 T PredictAzimuth(const Eigen::Quaternion<T>& q_wa, const Eigen::Matrix<T, 3, 1>& t_wa,
-                 const Eigen::Matrix<T, 3, 1>& x_world, bool linear_array = false) {
+                 const Eigen::Matrix<T, 3, 1>& x_world) {
+  using std::atan2;
+  const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x_world - t_wa);
+  return atan2(p.y(), p.x());
+}
+
+// Predicted report of a linear array: the cone angle from broadside, with
+// x_world's height as a constant.
+template <typename T>
+T PredictConeAngle(const Eigen::Quaternion<T>& q_wa, const Eigen::Matrix<T, 3, 1>& t_wa,
+                   const Eigen::Matrix<T, 3, 1>& x_world) {
   using std::atan2;
   using std::sqrt;
-  if (!linear_array) {
-    const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x_world - t_wa);
-    return atan2(p.y(), p.x());
-  }
   const Eigen::Matrix<T, 3, 1> x(x_world.x(), x_world.y(), ConstantPart(x_world.z()));
   const Eigen::Matrix<T, 3, 1> p = q_wa.conjugate() * (x - t_wa);
   // The 1e-12 m² keeps the derivative finite for an AP exactly on the axis.
   return atan2(p.y(), sqrt(p.x() * p.x() + p.z() * p.z() + T(1e-12)));
+}
+
+// The report an array of either kind predicts (linear_array: the bearing
+// is front_back_ambiguous).
+template <typename T>
+T PredictReport(const Eigen::Quaternion<T>& q_wa, const Eigen::Matrix<T, 3, 1>& t_wa,
+                const Eigen::Matrix<T, 3, 1>& x_world, bool linear_array) {
+  return linear_array ? PredictConeAngle(q_wa, t_wa, x_world) : PredictAzimuth(q_wa, t_wa, x_world);
 }
 
 }  // namespace viwid::est
