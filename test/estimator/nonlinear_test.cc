@@ -249,5 +249,28 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsStaysNearTheSquareArrayOverFourRu
   EXPECT_LE(lp, 1.75 * sp);
 }
 
+// A linear array's report stands for both halves (θ and π − θ are one
+// measurement): reporting every bearing in the back half instead must give
+// the same estimate. Before the report was folded at intake, the AP's bias
+// acted with the opposite sign on a back-half report (the max-mixture's
+// mirror branch), so the mirrored run's map and trajectory differed. ~4 s.
+TEST(Nonlinear, LinearArrayReportInEitherHalfGivesTheSameEstimate) {
+  const ArrayPair p = SamePathBothArrays(300.0, 2);
+  sim::SimulatedRun back = p.linear;
+  for (sim::SimulatedBearing& b : back.bearings) b.azimuth_rad = sim::WrapAngle(M_PI - b.azimuth_rad);
+  const RunResult front = RunScenario(p.linear, AccuracyOptions(p.linear), EstimatorTuning());
+  const RunResult mirrored = RunScenario(back, AccuracyOptions(back), EstimatorTuning());
+  std::printf("front half %.6f / %.6f m, back half %.6f / %.6f m, APs %d / %d\n",
+              front.online.median_xy_m, front.online.p90_xy_m, mirrored.online.median_xy_m,
+              mirrored.online.p90_xy_m, front.aps_initialized, mirrored.aps_initialized);
+  ASSERT_GT(front.aps_initialized, 0);
+  EXPECT_EQ(front.aps_initialized, mirrored.aps_initialized);
+  EXPECT_NEAR(front.online.median_xy_m, mirrored.online.median_xy_m, 1e-6);
+  EXPECT_NEAR(front.online.p90_xy_m, mirrored.online.p90_xy_m, 1e-6);
+  ASSERT_EQ(front.ap_errors_m.size(), mirrored.ap_errors_m.size());
+  for (size_t i = 0; i < front.ap_errors_m.size(); ++i)
+    EXPECT_NEAR(front.ap_errors_m[i], mirrored.ap_errors_m[i], 1e-6) << "AP " << i;
+}
+
 }  // namespace
 }  // namespace viwid::est

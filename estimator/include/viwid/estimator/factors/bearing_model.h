@@ -38,8 +38,9 @@
 // hypotheses: e = argmin_{z' ∈ {z, π−z}} |wrap(h − z')|, re-decided at every
 // evaluation, so the branch follows the estimate. The selection is piecewise
 // constant, so the Jacobian within a branch is exact. With the cone angle
-// h ∈ [−π/2, π/2] the branch chosen is the report folded to the front, so
-// a report in either half means the same.
+// h ∈ [−π/2, π/2] the branch chosen is the report folded to the front; the
+// Smoother folds linear-array reports at intake, so that a bias b acts on
+// z − b alike for a report from either half.
 #pragma once
 
 #include <cmath>
