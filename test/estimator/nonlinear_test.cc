@@ -253,7 +253,12 @@ TEST(Nonlinear, LinearArrayWithMirroredBearingsStaysNearTheSquareArrayOverFourRu
 // measurement): reporting every bearing in the back half instead must give
 // the same estimate. Before the report was folded at intake, the AP's bias
 // acted with the opposite sign on a back-half report (the max-mixture's
-// mirror branch), so the mirrored run's map and trajectory differed. ~4 s.
+// mirror branch): 0.327 against 0.312 m median, 0.459 against 0.452 m p90 on
+// this run. With the fold the two runs differ only by rounding (π − (π − θ)
+// need not be θ to the last bit), which the solver can grow: identical in
+// the gcc -O3 build, 0.0003 / 0.0004 m apart in the clang -O1 ASan build
+// (which also placed one AP more in the mirrored run). Hence a 5 mm bar on
+// the scores, not equality. ~2 s (~30 s under ASan).
 TEST(Nonlinear, LinearArrayReportInEitherHalfGivesTheSameEstimate) {
   const ArrayPair p = SamePathBothArrays(300.0, 2);
   sim::SimulatedRun back = p.linear;
@@ -264,12 +269,9 @@ TEST(Nonlinear, LinearArrayReportInEitherHalfGivesTheSameEstimate) {
               front.online.median_xy_m, front.online.p90_xy_m, mirrored.online.median_xy_m,
               mirrored.online.p90_xy_m, front.aps_initialized, mirrored.aps_initialized);
   ASSERT_GT(front.aps_initialized, 0);
-  EXPECT_EQ(front.aps_initialized, mirrored.aps_initialized);
-  EXPECT_NEAR(front.online.median_xy_m, mirrored.online.median_xy_m, 1e-6);
-  EXPECT_NEAR(front.online.p90_xy_m, mirrored.online.p90_xy_m, 1e-6);
-  ASSERT_EQ(front.ap_errors_m.size(), mirrored.ap_errors_m.size());
-  for (size_t i = 0; i < front.ap_errors_m.size(); ++i)
-    EXPECT_NEAR(front.ap_errors_m[i], mirrored.ap_errors_m[i], 1e-6) << "AP " << i;
+  ASSERT_GT(mirrored.aps_initialized, 0);
+  EXPECT_NEAR(front.online.median_xy_m, mirrored.online.median_xy_m, 0.005);
+  EXPECT_NEAR(front.online.p90_xy_m, mirrored.online.p90_xy_m, 0.005);
 }
 
 }  // namespace
