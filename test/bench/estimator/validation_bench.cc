@@ -42,7 +42,7 @@ constexpr const char* kUsage =
     "      [--sim-odometry vio|wheel|both] [--sim-duration S] [--ambiguous auto|yes|no]\n"
     "      [--config FILE] [--set TEXT] [--sweep 1] [--inject AP:START_S:LEN_S:OFFSET_DEG]\n"
     "      [--variant NAME=TEXT]... [--jobs N] [--csv FILE] [--dump DIR]\n"
-    "      [--surveyed-map SIGMA_M]\n"
+    "      [--surveyed-map SIGMA_M] [--odometry-truth-until S]\n"
     "  --validation ROOT  every subdirectory of ROOT with a groundtruth.tum\n"
     "  --set TEXT         DaemonConfig text merged last, e.g. 'estimator { window_s: 60 }'\n"
     "  --variant N=TEXT   a configuration to compare (DaemonConfig text on top); default:\n"
@@ -52,7 +52,10 @@ constexpr const char* kUsage =
     "  --inject ...       the AP's bearings in [START, START+LEN) s offset by OFFSET degrees\n"
     "                     with high RSSI; clean and injected runs compared after the stretch\n"
     "  --surveyed-map S   every run starts from its true AP map (a surveyed map, sigma S m\n"
-    "                     per axis) loaded as `viwid run --map-input` loads a map file\n";
+    "                     per axis) loaded as `viwid run --map-input` loads a map file\n"
+    "  --odometry-truth-until S  diagnostic: the odometry is the truth for its first S s and\n"
+    "                     drifts as recorded after (baseline too): what the map inherits\n"
+    "                     from the odometry's error before its first AP is taken away\n";
 
 struct Variant {
   std::string name;
@@ -309,7 +312,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> dirs, layers;
   std::string ambiguous = "auto", sim_odometry = "vio", csv_path, inject;
   int sim_seeds = 0, jobs = 1;
-  double sim_duration = 1380.0;
+  double sim_duration = 1380.0, truth_until_s = 0.0;
   bool sweep = false;
   std::vector<Variant> variants;
   for (const auto& [k, v] : viwid::est::bench::ParseArgPairs(argc, argv, kUsage)) {
@@ -351,6 +354,12 @@ int main(int argc, char** argv) {
       g_dump_dir = v;
     } else if (k == "--csv") {
       csv_path = v;
+    } else if (k == "--odometry-truth-until") {
+      truth_until_s = std::atof(v.c_str());
+      if (!(truth_until_s > 0.0)) {
+        std::fprintf(stderr, "--odometry-truth-until: seconds > 0\n");
+        return 2;
+      }
     } else if (k == "--surveyed-map") {
       g_surveyed_sigma_m = std::atof(v.c_str());
       if (!(g_surveyed_sigma_m > 0.0)) {
@@ -376,6 +385,13 @@ int main(int argc, char** argv) {
     if (runs.empty()) {
       std::fprintf(stderr, "no runs: give --validation, --dir or --sim-seeds\n");
       return 2;
+    }
+    if (truth_until_s > 0.0) {
+      for (BenchRun& r : runs) {
+        const int n = viwid::est::bench::OdometryTruthUntil(&r, truth_until_s);
+        std::fprintf(stderr, "%s: odometry is the truth for its first %d samples\n", r.name.c_str(),
+                     n);
+      }
     }
     const std::string scratch = fs::temp_directory_path().string();
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include "viwid/io/recording.h"
 #include "viwid/sim/scenario.h"
 #include "viwid/tool/ap_map_io.h"
+#include "viwid/tool/convert.h"
 #include "viwid/tool/importer.h"
 #include "viwid/tool/simulate.h"
 
@@ -113,6 +115,36 @@ int InjectBiasedStretch(BenchRun* run, const std::string& ap_id, double start_s,
     ++n;
   }
   return n;
+}
+
+int OdometryTruthUntil(BenchRun* run, double until_s) {
+  if (run->odometry.empty()) return 0;
+  std::map<int64_t, Eigen::Isometry3d> truth;
+  for (const tool::StampedPose& p : run->groundtruth) truth.emplace(p.t_ns, p.pose);
+  const int64_t until_ns = run->odometry.front().t_ns + static_cast<int64_t>(until_s * 1e9);
+  // truth <- odometry at the last replaced sample: carries the later drift on.
+  Eigen::Isometry3d truth_T_odom = Eigen::Isometry3d::Identity();
+  int replaced = 0;
+  auto corrected = [&](int64_t t_ns, const Eigen::Isometry3d& odom_T_body) {
+    if (t_ns > until_ns) return Eigen::Isometry3d(truth_T_odom * odom_T_body);
+    const auto it = truth.find(t_ns);
+    if (it == truth.end())
+      throw std::runtime_error(run->name +
+                               ": --odometry-truth-until needs the truth at every odometry time");
+    truth_T_odom = it->second * odom_T_body.inverse();
+    return it->second;
+  };
+  for (tool::StampedPose& p : run->odometry) {
+    replaced += p.t_ns <= until_ns;
+    p.pose = corrected(p.t_ns, p.pose);
+  }
+  truth_T_odom = Eigen::Isometry3d::Identity();
+  for (v1::Envelope& e : run->inputs) {
+    if (!e.has_odometry()) continue;
+    v1::Odometry* o = e.mutable_odometry();
+    tool::ToProto(corrected(o->timestamp_ns(), tool::FromProto(o->pose())), o->mutable_pose());
+  }
+  return replaced;
 }
 
 }  // namespace viwid::est::bench

@@ -53,4 +53,13 @@ void WriteRecording(const BenchRun& run, const std::string& path);
 int InjectBiasedStretch(BenchRun* run, const std::string& ap_id, double start_s, double length_s,
                         double offset_rad, double rssi_dbm);
 
+// A diagnostic (--odometry-truth-until): the odometry becomes the truth up to
+// `until_s` from its first time and drifts as recorded after it (the
+// recorded increments appended to the true pose there), in the inputs and in
+// the odometry-alone baseline alike. What the map inherits from the
+// odometry's error before its first AP is placed is then zero; the rest of
+// the error is the estimator's. Needs the odometry and the truth at the same
+// timestamps (both sources have them); returns the samples replaced.
+int OdometryTruthUntil(BenchRun* run, double until_s);
+
 }  // namespace viwid::est::bench
