@@ -13,7 +13,7 @@ namespace viwid::est {
 std::optional<double> FixedRayPoseVariance(const ceres::Manifold& pose_manifold,
                                            const double* world_T_k, const Matrix6d& tangent_cov,
                                            const Eigen::Isometry3d& k_T_array,
-                                           const Eigen::Vector3d& target) {
+                                           const Eigen::Vector3d& target, bool ambiguous) {
   if (!tangent_cov.allFinite() || !k_T_array.matrix().allFinite() || !target.allFinite()) {
     return std::nullopt;
   }
@@ -42,8 +42,8 @@ std::optional<double> FixedRayPoseVariance(const ceres::Manifold& pose_manifold,
     if (!pose_manifold.Plus(world_T_k, delta, plus)) return std::nullopt;
     delta[i] = -step;
     if (!pose_manifold.Plus(world_T_k, delta, minus)) return std::nullopt;
-    const double hp = PredictBearing(ToIsometry(plus) * k_T_array, target);
-    const double hm = PredictBearing(ToIsometry(minus) * k_T_array, target);
+    const double hp = PredictBearing(ToIsometry(plus) * k_T_array, target, ambiguous);
+    const double hm = PredictBearing(ToIsometry(minus) * k_T_array, target, ambiguous);
     J(i) = WrapAngle(hp - hm) / (2.0 * step);
   }
   const double var = (J * tangent_cov * J.transpose())(0, 0);

@@ -65,7 +65,7 @@ double WindowMarginalizer::FixedRaySigma(const Keyframe& kf, const RawBearing& b
             : Eigen::Vector3d(wa * Eigen::Vector3d(rho * std::cos(b.azimuth_rad),
                                                    rho * std::sin(b.azimuth_rad), 0.0));
     const std::optional<double> v = FixedRayPoseVariance(
-        *pose_manifold_, kf.x.data(), *kf.marginal_covariance, b.k_T_array, target);
+        *pose_manifold_, kf.x.data(), *kf.marginal_covariance, b.k_T_array, target, b.ambiguous);
     // The constants stay the floor.
     if (v) pose_var = std::max(pose_var, tuning_.fixed_ray_marginal_scale * *v);
   }

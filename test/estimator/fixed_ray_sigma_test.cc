@@ -23,8 +23,9 @@ struct RayCase {
   std::unique_ptr<ceres::Manifold> manifold = MakePoseManifold();
   PoseBlock pose = ToPoseBlock(Planar(0.0, 0.0, 0.0));
   Eigen::Vector3d target{5.0, 0.0, 0.0};
-  std::optional<double> Variance(const Matrix6d& cov) const {
-    return FixedRayPoseVariance(*manifold, pose.data(), cov, Eigen::Isometry3d::Identity(), target);
+  std::optional<double> Variance(const Matrix6d& cov, bool ambiguous = false) const {
+    return FixedRayPoseVariance(*manifold, pose.data(), cov, Eigen::Isometry3d::Identity(), target,
+                                ambiguous);
   }
 };
 
@@ -47,6 +48,27 @@ TEST(FixedRaySigma, YawVarianceIsTheHeadingsAndPositionCountsAcrossTheRayOverRan
   Matrix6d corr = yaw + across;
   corr(1, 5) = corr(5, 1) = 0.9 * 0.01 * 0.5;
   EXPECT_GT(*c.Variance(corr), *c.Variance(yaw + across));
+}
+
+// A linear array's ray is predicted as the cone angle atan2(p_y, √(p_x²+p_z²)):
+// near end-fire, for an AP 2.5 m above the array, a position error along the
+// array axis (y) moves it by √(p_x²+p_z²)/|p|² per metre, 4× the azimuth's
+// p_x/(p_x²+p_y²) here; the height moves it too, the azimuth not at all.
+TEST(FixedRaySigma, AmbiguousRayTakesTheConeAnglesSensitivity) {
+  RayCase c;
+  c.target = Eigen::Vector3d(0.5, 5.0, 2.5);
+  const Eigen::Vector3d& p = c.target;
+  Matrix6d along_axis = Matrix6d::Zero();
+  along_axis(1, 1) = 0.1 * 0.1;
+  const double cone_rate = std::hypot(p.x(), p.z()) / p.squaredNorm();
+  const double azimuth_rate = p.x() / (p.x() * p.x() + p.y() * p.y());
+  EXPECT_NEAR(*c.Variance(along_axis, true), std::pow(0.1 * cone_rate, 2), 1e-9);
+  EXPECT_NEAR(*c.Variance(along_axis, false), std::pow(0.1 * azimuth_rate, 2), 1e-9);
+  EXPECT_GT(*c.Variance(along_axis, true), 10.0 * *c.Variance(along_axis, false));
+  Matrix6d height = Matrix6d::Zero();
+  height(2, 2) = 0.1 * 0.1;
+  EXPECT_GT(*c.Variance(height, true), 1e-6);
+  EXPECT_LT(*c.Variance(height, false), 1e-12);
 }
 
 TEST(FixedRaySigma, UnusableInputsGiveNoVariance) {
