@@ -64,6 +64,7 @@ add_library(viwid_io STATIC
   src/curve_keys.cc
   src/map_file.cc
   src/paths.cc
+  src/temp_dir.cc
   src/recording_reader.cc
   src/recording_writer.cc
   src/validate.cc

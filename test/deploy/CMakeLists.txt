@@ -8,7 +8,7 @@ find_program(VIWID_STRACE_EXE strace)
 
 add_library(viwid_deploy_test_util STATIC deploy_util.cc notify_socket.cc strace_log.cc)
 target_include_directories(viwid_deploy_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(viwid_deploy_test_util PRIVATE viwid_warnings)
+target_link_libraries(viwid_deploy_test_util PUBLIC viwid_io PRIVATE viwid_warnings)
 target_compile_definitions(viwid_deploy_test_util PRIVATE
   VIWIDD_PATH="$<TARGET_FILE:viwidd>"
   VIWID_TOOL_PATH="$<TARGET_FILE:viwid>"

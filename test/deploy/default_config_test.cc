@@ -69,7 +69,6 @@ TEST(DefaultConfig, ViwiddAcceptsItAndResolvesTheSystemdDirectories) {
 TEST(DefaultConfig, ViwiddRejectsABrokenCopyNamingTheLine) {
   // The check above can fail: the same file with one bad value is refused.
   TempDir dir("config");
-  ASSERT_FALSE(dir.path().empty());
   std::string text = ReadFile(ConfigPath());
   const std::string good = "  #window_s: 20\n";
   const size_t at = text.find(good);

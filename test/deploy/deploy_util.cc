@@ -203,25 +203,12 @@ std::optional<int> Child::Wait(std::chrono::milliseconds timeout, int* signal) {
   }
 }
 
-TempDir::TempDir(const std::string& tag, const std::string& base) {
-  const char* tmpdir = std::getenv("TMPDIR");
-  const std::string dir = !base.empty() ? base : tmpdir && *tmpdir ? tmpdir : "/tmp";
-  std::string templ = dir + "/viwid-" + tag + "-XXXXXX";
-  if (mkdtemp(templ.data()) != nullptr) path_ = templ;
-}
-
 bool CopyExecutable(const std::string& from, const std::string& to) {
   std::error_code ec;
   std::filesystem::copy_file(from, to, std::filesystem::copy_options::overwrite_existing, ec);
   if (ec) return false;
   std::filesystem::permissions(to, std::filesystem::perms(0755), ec);
   return !ec;
-}
-
-TempDir::~TempDir() {
-  if (path_.empty()) return;
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
 }
 
 std::string ReadFile(const std::string& path) {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "viwid/io/temp_dir.h"
+
 namespace viwid::deploy_test {
 
 // Paths of the build, set by test/deploy/CMakeLists.txt.
@@ -60,18 +62,12 @@ class Child {
   bool reaped_ = false;
 };
 
-// A fresh directory under $TMPDIR (or /tmp), removed with its contents.
-class TempDir {
+// A fresh directory "viwid-<tag>-XXXXXX" under $TMPDIR (or /tmp), or
+// under `base` when given, removed with its contents.
+class TempDir : public io::TempDir {
  public:
-  // Below $TMPDIR (else /tmp), or below `base` when given.
-  explicit TempDir(const std::string& tag, const std::string& base = "");
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
+  explicit TempDir(const std::string& tag, const std::string& base = "")
+      : io::TempDir("viwid-" + tag + "-", base) {}
 };
 
 std::string ReadFile(const std::string& path);  // "" if unreadable

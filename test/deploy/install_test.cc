@@ -31,7 +31,6 @@ TEST(Install, UnitAndConfigurationFollowThePrefix) {
                         Case{"/opt/viwid", "/etc/opt/viwid"}}) {
     SCOPED_TRACE(c.prefix);
     TempDir dest("install");
-    ASSERT_FALSE(dest.path().empty());
     const CommandResult r = Install(dest.path(), c.prefix);
     ASSERT_EQ(r.exit_status, 0) << r.output;
     const std::string root = dest.path();
@@ -69,7 +68,6 @@ TEST(Install, UnitAndConfigurationFollowThePrefix) {
 
 TEST(Install, AnExistingConfigurationIsKept) {
   TempDir dest("install-keep");
-  ASSERT_FALSE(dest.path().empty());
   ASSERT_EQ(Install(dest.path(), "/usr").exit_status, 0);
   const std::string config = dest.path() + "/etc/viwid/viwidd.textproto";
   const std::string edited = "estimator { window_s: 30 }\n";

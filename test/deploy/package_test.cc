@@ -88,7 +88,6 @@ TEST_F(Package, ControlDataAndMaintainerScripts) {
   }
 
   TempDir dir("deb-control");
-  ASSERT_FALSE(dir.path().empty());
   const std::string control = dir.path() + "/DEBIAN";
   ASSERT_EQ(RunCommand({"dpkg-deb", "-e", deb_, control}).exit_status, 0);
   EXPECT_EQ(ReadFile(control + "/conffiles"), "/etc/viwid/viwidd.textproto\n");
@@ -130,7 +129,6 @@ TEST_F(Package, FilesAreInTheirFhsPlaces) {
 
 TEST_F(Package, ExtractedProgramsRunFromTheInstalledPaths) {
   TempDir root("deb-root");
-  ASSERT_FALSE(root.path().empty());
   const std::string r = root.path();
   ASSERT_EQ(RunCommand({"dpkg-deb", "-x", deb_, r}).exit_status, 0);
 

@@ -18,9 +18,11 @@
 
 #include <cstdlib>
 #include <functional>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "deploy_util.h"
@@ -83,7 +85,6 @@ class Sandbox : public ::testing::Test {
     const CommandResult probe =
         RunCommand({BuildPaths::Strace(), "-f", "-o", "/dev/null", "/bin/true"});
     if (probe.exit_status != 0) GTEST_SKIP() << "strace cannot trace here: " << probe.output;
-    ASSERT_FALSE(dir_.path().empty());
     run_ = dir_.path() + "/run";
     state_ = dir_.path() + "/state";
     ASSERT_EQ(mkdir(run_.c_str(), 0750), 0);
@@ -360,9 +361,13 @@ TEST_F(Sandbox, ADaemonBuiltUnderAHomeDirectoryPassesToo) {
   if (!Under(home, "/home") && !Under(home, "/root")) {
     GTEST_SKIP() << "$HOME (" << home << ") is not below /home or /root";
   }
-  TempDir clone("clone", home);
-  if (clone.path().empty()) GTEST_SKIP() << "cannot write below $HOME (" << home << ")";
-  viwidd_ = clone.path() + "/viwidd";
+  std::optional<TempDir> clone;
+  try {
+    clone.emplace("clone", home);
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << "cannot write below $HOME (" << home << "): " << e.what();
+  }
+  viwidd_ = clone->path() + "/viwidd";
   ASSERT_TRUE(CopyExecutable(BuildPaths::Viwidd(), viwidd_));
   const StraceLog log = TraceDaemon("", [&] {
     const CommandResult status =

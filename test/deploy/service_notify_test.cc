@@ -24,7 +24,6 @@ bool Ready(const Notification& n) { return n.Has("READY=1"); }
 
 TEST(ServiceNotify, ReadyOnlyOnceBoundThenWatchdogThenStoppingAtSigterm) {
   TempDir dir("notify");
-  ASSERT_FALSE(dir.path().empty());
   // What RuntimeDirectory= and StateDirectory= create before ExecStart.
   const std::string run = dir.path() + "/run", state = dir.path() + "/state";
   ASSERT_EQ(mkdir(run.c_str(), 0750), 0);
@@ -87,7 +86,6 @@ TEST(ServiceNotify, ReadyOnlyOnceBoundThenWatchdogThenStoppingAtSigterm) {
 
 TEST(ServiceNotify, NoReadyWhenTheSocketsCannotBeBound) {
   TempDir dir("notify-fail");
-  ASSERT_FALSE(dir.path().empty());
   // A runtime directory that cannot exist: a regular file is in the way.
   const std::string blocker = dir.path() + "/not-a-dir";
   ASSERT_TRUE(WriteFile(blocker, "x"));

@@ -25,7 +25,6 @@ std::string Analyze() {
 void ExpectVerifies(const std::string& unit_text, const std::string& what,
                     const std::string& unit_name = "viwidd.service") {
   TempDir dir("unit");
-  ASSERT_FALSE(dir.path().empty());
   std::string text = unit_text;
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"/usr/bin/viwidd", BuildPaths::Viwidd()},

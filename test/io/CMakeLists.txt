@@ -8,6 +8,7 @@ add_executable(viwid_io_test
   paths_test.cc
   recording_test.cc
   roundtrip_test.cc
+  temp_dir_test.cc
   validate_test.cc)
 target_link_libraries(viwid_io_test PRIVATE viwid_io viwid_warnings GTest::gtest_main)
 # InteropTest only runs under io.PythonInterop below, which hands it the files.

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "viwid/io/temp_dir.h"
+
 namespace viwid::io {
 namespace {
 
@@ -16,28 +18,19 @@ namespace {
 constexpr char kPublic[] = "Yne@$w-vo<fVvi]a<NY6T1ed:M$fCG*[IaLV{hID";
 constexpr char kSecret[] = "D:)Q[IlAW!ahhC2ac:9*A}h:p?([4%wOTJ%JR%cs";
 
-class TempDir {
+// A scratch directory with the key files a test writes into it.
+class KeyDir {
  public:
-  TempDir() {
-    char tmpl[] = "/tmp/viwid-keys-test-XXXXXX";
-    if (mkdtemp(tmpl) != nullptr) path_ = tmpl;
-  }
-  ~TempDir() {
-    const std::string cmd = "rm -rf '" + path_ + "'";
-    if (std::system(cmd.c_str()) != 0) {
-      // best effort
-    }
-  }
   std::string Write(const std::string& name, const std::string& text, mode_t mode) const {
-    const std::string p = path_ + "/" + name;
+    const std::string p = dir_.path() + "/" + name;
     std::ofstream(p) << text;
     chmod(p.c_str(), mode);
     return p;
   }
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return dir_.path(); }
 
  private:
-  std::string path_;
+  TempDir dir_{"viwid-keys-test-"};
 };
 
 TEST(CurveKeys, Z85KeysAreFortyCharactersOfTheAlphabetThatDecodeTo32Bytes) {
@@ -62,7 +55,7 @@ TEST(CurveKeys, EncodesBinaryKeysAsTheZ85Spec) {
 }
 
 TEST(CurveKeys, ReadsTheKeyLineIgnoringCommentsAndBlankLines) {
-  TempDir d;
+  KeyDir d;
   std::string key, error;
   const std::string p =
       d.Write("a.key", "# comment\n\n  " + std::string(kPublic) + "  \r\n#\n", 0644);
@@ -76,7 +69,7 @@ TEST(CurveKeys, ReadsTheKeyLineIgnoringCommentsAndBlankLines) {
 }
 
 TEST(CurveKeys, MalformedFilesAreRefusedNamingTheFile) {
-  TempDir d;
+  KeyDir d;
   std::string key, error;
   for (const std::string& text :
        {std::string("# only a comment\n"), std::string(kPublic) + "\n" + kSecret + "\n",
@@ -94,7 +87,7 @@ TEST(CurveKeys, MalformedFilesAreRefusedNamingTheFile) {
 }
 
 TEST(CurveKeys, SecretFilesMustBePrivateAndPublicFilesNotWritableByOthers) {
-  TempDir d;
+  KeyDir d;
   std::string key, error;
   const std::string text = std::string(kSecret) + "\n";
   for (mode_t ok : {0600, 0400}) {
@@ -113,7 +106,7 @@ TEST(CurveKeys, SecretFilesMustBePrivateAndPublicFilesNotWritableByOthers) {
 }
 
 TEST(CurveKeys, WritesAKeyPairWithItsModesAndNeverOverwritesWithoutForce) {
-  TempDir d;
+  KeyDir d;
   const std::string dir = d.path() + "/keys";
   // The modes must not depend on the umask: a strict one (077, which alone
   // would leave the public key 0600) must not narrow it. (umask 0 would prove
@@ -157,7 +150,7 @@ TEST(CurveKeys, WritesAKeyPairWithItsModesAndNeverOverwritesWithoutForce) {
 }
 
 TEST(CurveKeys, AllowedClientsAreTheKeyFilesOfTheDirectory) {
-  TempDir d;
+  KeyDir d;
   chmod(d.path().c_str(), 0755);
   d.Write("base.key", std::string(kPublic) + "\n", 0644);
   d.Write("laptop.key", std::string(kSecret) + "\n", 0644);   // any valid key
@@ -193,7 +186,7 @@ TEST(CurveKeys, AllowedClientsAreTheKeyFilesOfTheDirectory) {
 // waits (a FIFO opened without O_NONBLOCK blocks until a writer comes, and
 // with it every later authentication and the daemon's shutdown).
 TEST(CurveKeys, EntriesThatAreNotRegularFilesAreRefusedWithoutBlocking) {
-  TempDir d;
+  KeyDir d;
   chmod(d.path().c_str(), 0755);
   d.Write("base.key", std::string(kPublic) + "\n", 0644);
   ASSERT_EQ(mkfifo((d.path() + "/pipe.key").c_str(), 0644), 0);

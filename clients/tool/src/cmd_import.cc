@@ -4,6 +4,7 @@
 #include <iostream>
 #include <optional>
 
+#include "viwid/io/temp_dir.h"
 #include "viwid/tool/args.h"
 #include "viwid/tool/commands.h"
 #include "viwid/tool/convert.h"
@@ -95,7 +96,7 @@ int CmdImport(int argc, char** argv) {
     throw UsageError("--front-back-ambiguous needs --bearings");
   }
   o.csi_npz = p.GetAll("csi");
-  std::optional<TempDir> bag_dir;
+  std::optional<io::TempDir> bag_dir;
   if (rosbag) {
     bag_dir.emplace("viwid-rosbag-");
     RosbagOptions ro;

@@ -2,12 +2,10 @@
 
 #include <unistd.h>
 
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <system_error>
 
+#include "viwid/io/temp_dir.h"
 #include "viwid/tool/errors.h"
 #include "viwid/tool/plots.h"
 #include "viwid/tool/text.h"
@@ -29,7 +27,7 @@ std::string ReaderPython() {
 
 // Runs the embedded reader with `args` after the bag; throws on failure.
 void RunRosbagReader(const std::string& bag, const std::vector<std::string>& args) {
-  TempDir script_dir("viwid-rosbag-reader-");
+  io::TempDir script_dir("viwid-rosbag-reader-");
   const std::string script = script_dir.path() + "/rosbag_import.py";
   WriteFileText(script, kRosbagScript);
   const std::string python = ReaderPython();
@@ -47,20 +45,6 @@ void RunRosbagReader(const std::string& bag, const std::vector<std::string>& arg
 }
 
 }  // namespace
-
-TempDir::TempDir(const std::string& prefix) {
-  const char* tmp = std::getenv("TMPDIR");
-  std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/" + prefix + "XXXXXX";
-  if (::mkdtemp(templ.data()) == nullptr) {
-    throw InputError("cannot create a temporary directory " + templ + ": " + std::strerror(errno));
-  }
-  path_ = templ;
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;  // best effort: never throw from a destructor
-  std::filesystem::remove_all(path_, ec);
-}
 
 void ListRosbagTopics(const std::string& bag) { RunRosbagReader(bag, {"--list-topics"}); }
 

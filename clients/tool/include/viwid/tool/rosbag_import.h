@@ -21,20 +21,6 @@ struct RosbagFiles {
   std::vector<std::string> csi_npz;  // one per transmitter, channel, bandwidth and CSI shape
 };
 
-// A directory under $TMPDIR (or /tmp), removed with everything in it when
-// this goes out of scope.
-class TempDir {
- public:
-  explicit TempDir(const std::string& prefix);
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 // Prints the bag's topics with their types and message counts to stdout.
 // Throws InputError when the bag cannot be read or python3-rosbag is missing.
 void ListRosbagTopics(const std::string& bag);
