@@ -84,10 +84,11 @@ const std::map<std::string, Setter>& Setters() {
 
 }  // namespace
 
-Config MakeConfig(const std::string& name, const sim::SimulatedRun& run) {
+Config MakeConfig(const std::string& name, const sim::SimulatedRun& run,
+                  const EstimatorOptions* base) {
   Config c;
   c.name = name;
-  c.options = testing::OptionsFor(run);
+  c.options = base ? *base : testing::OptionsFor(run);
   if (name == "viwid") {
   } else if (name == "huber") {
     c.options.loss = RobustLoss::kHuber;

@@ -22,8 +22,11 @@ struct Config {
 // name: viwid (the defaults), huber, rssi (RSSI-peak initialization), batch
 // (nothing marginalized), causal (the same, scored online), authors (the
 // paper's configuration), nobias, nothin (no thinning). Unknown names throw
-// std::invalid_argument.
-Config MakeConfig(const std::string& name, const sim::SimulatedRun& run);
+// std::invalid_argument. `base`: the options the named configuration changes
+// (e.g. the daemon's defaults for a validation run); null: the run's own
+// (testing::OptionsFor).
+Config MakeConfig(const std::string& name, const sim::SimulatedRun& run,
+                  const EstimatorOptions* base = nullptr);
 
 // Applies "key=value,key=value" overrides (see the list in bench_config.cc);
 // throws std::invalid_argument on an unknown key or a malformed value.

@@ -219,15 +219,16 @@ int Run(int argc, char** argv) {
   if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
   if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
   const sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
-  est::bench::Config c = est::bench::MakeConfig(config, run);
+  // A validation run starts from the daemon's defaults (what viwid run
+  // uses), not the bench's own; --config then changes what it names.
+  viwid::daemon::PipelineOptions po;
   if (!validation.empty()) {
-    // The daemon's defaults (what viwid run uses), not the bench's own.
-    viwid::daemon::PipelineOptions po;
     std::string error;
     if (!viwid::daemon::MakePipelineOptions(viwid::io::DefaultDaemonConfig(), &po, &error))
       throw std::runtime_error(error);
-    c.options = po.estimator;
   }
+  est::bench::Config c =
+      est::bench::MakeConfig(config, run, validation.empty() ? nullptr : &po.estimator);
   est::bench::ApplyOverrides(overrides, &c);
   est::Estimator e(c.options, c.tuning);
 
