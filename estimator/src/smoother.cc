@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "viwid/estimator/factors/bearing_factor.h"
+#include "viwid/estimator/factors/bearing_model.h"
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/pose_covariance.h"
 
@@ -221,9 +222,7 @@ InputResult Smoother::ProcessBearing(const BearingMeasurement& b, int ap_index) 
   // the front it is the cone angle the model predicts, and the AP's bias
   // then acts on it alike whichever half it came in (the max-mixture's
   // mirror branch flipped the bias's sign). Exact for front-half reports.
-  rb.azimuth_rad = b.azimuth_rad;
-  if (b.front_back_ambiguous && rb.azimuth_rad > M_PI / 2) rb.azimuth_rad = M_PI - rb.azimuth_rad;
-  if (b.front_back_ambiguous && rb.azimuth_rad < -M_PI / 2) rb.azimuth_rad = -M_PI - rb.azimuth_rad;
+  rb.azimuth_rad = b.front_back_ambiguous ? FoldToFront(b.azimuth_rad) : b.azimuth_rad;
   rb.sigma_rad = b.sigma_rad > 0.0 ? b.sigma_rad : options_.bearing_sigma_rad;
   rb.ambiguous = b.front_back_ambiguous;
   rb.k_T_array = kf.odom_T_body.inverse() * (*odom_T_body) * options_.body_T_array;

@@ -74,6 +74,15 @@ T AzimuthResidual(const T& h, const Z& z, bool ambiguous) {
 }
 
 // v without its derivative (the value as a constant of the Jet).
+// A wrapped angle folded to the front half [−π/2, π/2] (z ↦ ±π − z beyond
+// it): the one reading of a front/back-ambiguous report. Exact for angles
+// already in the front half.
+inline double FoldToFront(double z) {
+  if (z > M_PI / 2) return M_PI - z;
+  if (z < -M_PI / 2) return -M_PI - z;
+  return z;
+}
+
 inline double ConstantPart(double v) { return v; }
 template <typename T, int N>
 ceres::Jet<T, N> ConstantPart(const ceres::Jet<T, N>& v) {
