@@ -1,12 +1,13 @@
 // viwid_bench_estimator_trace: a diagnostic time series of one simulated run.
 // What it writes and its options: kUsage below (also printed by --help).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
-#include <stdexcept>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,13 +16,13 @@
 #include "sim_runner.h"
 #include "validation_runs.h"
 #include "viwid/daemon/pipeline_options.h"
+#include "viwid/estimator/factors/marginal_prior_factor.h"
+#include "viwid/estimator/smoother.h"
 #include "viwid/io/config.h"
 #include "viwid/tool/ap_map_io.h"
 #include "viwid/tool/bearings_csv.h"
 #include "viwid/tool/logging.h"
 #include "viwid/tool/tum.h"
-#include "viwid/estimator/factors/marginal_prior_factor.h"
-#include "viwid/estimator/smoother.h"
 
 namespace {
 
@@ -40,7 +41,7 @@ const char* const kUsage =
     "  viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]\n"
     "      [--seed N] [--duration S] [--config NAME] [--set key=value,...]\n"
     "      [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]\n"
-    "      [--validation DIR]\n"
+    "      [--validation DIR] [--start S]\n"
     "\n"
     "--validation DIR traces a validation-format directory (groundtruth.tum,\n"
     "odometry.tum, bearings.csv, aps.csv, meta.json) instead of a simulated run,\n"
@@ -51,7 +52,9 @@ const char* const kUsage =
     "test/bench/estimator/trace_frame.py reads): the σ of a global rotation\n"
     "about z with the relative structure held, and the prior's pull on the\n"
     "heading from the current state (docs/estimator.md, \"Long runs\").\n"
-    "--yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.\n";
+    "--yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.\n"
+    "--start S traces the run from S s on, its odometry re-zeroed to the truth there\n"
+    "(viwid_bench_validation --starts); times in the CSV count from S.\n";
 
 namespace sim = viwid::sim;
 namespace est = viwid::est;
@@ -161,6 +164,29 @@ sim::SimulatedRun LoadValidationRun(const std::string& dir) {
   return run;
 }
 
+// The run from `start_s` after its first odometry sample on (--start), the
+// odometry re-expressed to equal the truth there (as
+// viwid_bench_validation --starts does): the estimator starts at another
+// place and time of the same run.
+void StartAt(sim::SimulatedRun* run, double start_s) {
+  if (run->odometry.empty()) throw std::runtime_error("--start: the run has no odometry");
+  const int64_t start_ns = run->odometry.front().t_ns + static_cast<int64_t>(start_s * 1e9);
+  size_t k = 0;
+  while (k < run->odometry.size() && run->odometry[k].t_ns < start_ns) ++k;
+  if (k >= run->odometry.size()) throw std::runtime_error("--start: after the end of the run");
+  const Eigen::Isometry3d world_T_odom =
+      run->truth[k].world_T_body * run->odometry[k].odom_T_body.inverse();
+  run->truth.erase(run->truth.begin(), run->truth.begin() + static_cast<std::ptrdiff_t>(k));
+  run->odometry.erase(run->odometry.begin(),
+                      run->odometry.begin() + static_cast<std::ptrdiff_t>(k));
+  for (sim::OdometrySample& o : run->odometry) o.odom_T_body = world_T_odom * o.odom_T_body;
+  run->odometry.front().increment_covariance.reset();  // its predecessor is gone
+  run->bearings.erase(
+      run->bearings.begin(),
+      std::find_if(run->bearings.begin(), run->bearings.end(),
+                   [&](const sim::SimulatedBearing& b) { return b.t_ns >= start_ns; }));
+}
+
 // Feeds the run in the daemon's order (daemon/src/pipeline.cc): the pose of
 // an odometry sample is published before the sample goes in (before its
 // solve), and a bearing goes in once odometry is `lateness_ns` past it.
@@ -185,7 +211,7 @@ void FeedLikeDaemon(const sim::SimulatedRun& run, est::Estimator* e, int64_t lat
 int Run(int argc, char** argv) {
   std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv",
               validation;
-  double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0;
+  double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0, start = 0.0;
   uint64_t seed = 1;
   for (const auto& [k, v] : est::bench::ParseArgPairs(argc, argv, kUsage)) {
     if (k == "--odometry")
@@ -208,8 +234,14 @@ int Run(int argc, char** argv) {
       yaw_rate_bias = std::atof(v.c_str());
     else if (k == "--validation")
       validation = v;
+    else if (k == "--start")
+      start = std::atof(v.c_str());
     else
       return est::bench::UnknownOption(k);
+  }
+  if (!(start >= 0.0)) {
+    std::fprintf(stderr, "--start: seconds >= 0\n");
+    return 2;
   }
   est::bench::RequireOneOf("--odometry", odometry, {"vio", "wheel"});
   est::bench::RequireOneOf("--array", array, {"square", "linear"});
@@ -218,7 +250,8 @@ int Run(int argc, char** argv) {
       seed);
   if (array == "linear") sc.SetArray(sim::ArrayKind::kLinear);
   if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
-  const sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
+  sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
+  if (start > 0.0) StartAt(&run, start);
   // A validation run starts from the daemon's defaults (what viwid run
   // uses), not the bench's own; --config then changes what it names.
   viwid::daemon::PipelineOptions po;

@@ -42,17 +42,21 @@ constexpr const char* kUsage =
     "      [--sim-odometry vio|wheel|both] [--sim-duration S] [--ambiguous auto|yes|no]\n"
     "      [--config FILE] [--set TEXT] [--sweep 1] [--inject AP:START_S:LEN_S:OFFSET_DEG]\n"
     "      [--variant NAME=TEXT]... [--jobs N] [--csv FILE] [--dump DIR]\n"
-    "      [--surveyed-map SIGMA_M] [--odometry-truth-until S]\n"
+    "      [--surveyed-map SIGMA_M] [--odometry-truth-until S] [--starts S,S,...]\n"
     "  --validation ROOT  every subdirectory of ROOT with a groundtruth.tum\n"
     "  --set TEXT         DaemonConfig text merged last, e.g. 'estimator { window_s: 60 }'\n"
     "  --variant N=TEXT   a configuration to compare (DaemonConfig text on top); default:\n"
     "                     one, 'viwid' (the defaults)\n"
-    "  --dump DIR         the online estimate of every run as DIR/<run>_<variant>.tum\n"
+    "  --dump DIR         the online estimate of every run as DIR/<run>_<variant>.tum, beside\n"
+    "                     DIR/<run>_groundtruth.tum and DIR/<run>_odometry.tum\n"
     "  --sweep 1          each main knob x0.5, x0.75, x1.25, x1.5 (and the other loss)\n"
     "  --inject ...       the AP's bearings in [START, START+LEN) s offset by OFFSET degrees\n"
     "                     with high RSSI; clean and injected runs compared after the stretch\n"
     "  --surveyed-map S   every run starts from its true AP map (a surveyed map, sigma S m\n"
     "                     per axis) loaded as `viwid run --map-input` loads a map file\n"
+    "  --starts S,S,...   every run once per start time (s from its first odometry; 0 = whole\n"
+    "                     run), the odometry re-zeroed to the truth there: more samples of a\n"
+    "                     run's first minutes; a summary per source and config follows\n"
     "  --odometry-truth-until S  diagnostic: the odometry is the truth for its first S s and\n"
     "                     drifts as recorded after (baseline too): what the map inherits\n"
     "                     from the odometry's error before its first AP is taken away\n";
@@ -214,6 +218,42 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant
   }
 }
 
+// Per source and configuration, over the runs: the median of the runs' XY
+// medians and p90s beside odometry's, the worst run, and how many runs are
+// worse than their odometry at the median. Single runs move with rounding
+// (docs/estimator.md); a change is judged on many.
+void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<Variant>& variants,
+                  const std::vector<std::vector<Result>>& results) {
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  std::printf(
+      "\n| source | config | runs | median of XY medians / p90s m (odometry) | worst median m | "
+      "medians worse than odometry |\n|---|---|---|---|---|---|\n");
+  for (const char* source : {"validation", "simulator"}) {
+    for (size_t v = 0; v < variants.size(); ++v) {
+      std::vector<double> med, p90, omed, op90;
+      int worse = 0;
+      for (size_t r = 0; r < runs.size(); ++r) {
+        if (runs[r].source != source) continue;
+        const RunScore o =
+            viwid::est::bench::ScoreTrajectory(runs[r].groundtruth, runs[r].odometry);
+        const RunScore& s = results[r][v].score;
+        med.push_back(s.xy_median);
+        p90.push_back(s.xy_p90);
+        omed.push_back(o.xy_median);
+        op90.push_back(o.xy_p90);
+        worse += s.xy_median > o.xy_median;
+      }
+      if (med.empty()) continue;
+      std::printf("| %s | %s | %zu | %.2f / %.2f (%.2f / %.2f) | %.2f | %d |\n", source,
+                  variants[v].name.c_str(), med.size(), median(med), median(p90), median(omed),
+                  median(op90), *std::max_element(med.begin(), med.end()), worse);
+    }
+  }
+}
+
 // The sweep: the defaults and each knob alone at x0.5 .. x1.5.
 std::vector<Variant> SweepVariants() {
   const viwid::v1::DaemonConfig d = viwid::io::DefaultDaemonConfig();
@@ -313,6 +353,7 @@ int main(int argc, char** argv) {
   std::string ambiguous = "auto", sim_odometry = "vio", csv_path, inject;
   int sim_seeds = 0, jobs = 1;
   double sim_duration = 1380.0, truth_until_s = 0.0;
+  std::vector<double> starts;
   bool sweep = false;
   std::vector<Variant> variants;
   for (const auto& [k, v] : viwid::est::bench::ParseArgPairs(argc, argv, kUsage)) {
@@ -360,6 +401,17 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--odometry-truth-until: seconds > 0\n");
         return 2;
       }
+    } else if (k == "--starts") {
+      std::stringstream ss(v);
+      for (std::string item; std::getline(ss, item, ',');) {
+        char* end = nullptr;
+        const double st = std::strtod(item.c_str(), &end);
+        if (item.empty() || *end != '\0' || !(st >= 0.0)) {
+          std::fprintf(stderr, "--starts: seconds >= 0, comma-separated\n");
+          return 2;
+        }
+        starts.push_back(st);
+      }
     } else if (k == "--surveyed-map") {
       g_surveyed_sigma_m = std::atof(v.c_str());
       if (!(g_surveyed_sigma_m > 0.0)) {
@@ -386,11 +438,26 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "no runs: give --validation, --dir or --sim-seeds\n");
       return 2;
     }
+    if (!starts.empty()) {
+      std::vector<BenchRun> started;
+      for (const BenchRun& r : runs) {
+        for (double st : starts) started.push_back(viwid::est::bench::StartRunAt(r, st));
+      }
+      runs = std::move(started);
+    }
     if (truth_until_s > 0.0) {
       for (BenchRun& r : runs) {
         const int n = viwid::est::bench::OdometryTruthUntil(&r, truth_until_s);
         std::fprintf(stderr, "%s: odometry is the truth for its first %d samples\n", r.name.c_str(),
                      n);
+      }
+    }
+    if (!g_dump_dir.empty()) {
+      // What the estimates are scored against, as the runs were given (after
+      // --starts and --odometry-truth-until), for plots and diagnosis by time.
+      for (const BenchRun& r : runs) {
+        viwid::tool::WriteTum(g_dump_dir + "/" + r.name + "_groundtruth.tum", r.groundtruth);
+        viwid::tool::WriteTum(g_dump_dir + "/" + r.name + "_odometry.tum", r.odometry);
       }
     }
     const std::string scratch = fs::temp_directory_path().string();
@@ -424,6 +491,7 @@ int main(int argc, char** argv) {
     if (variants.empty()) variants.push_back({"viwid", ""});
     const auto results = RunAll(runs, variants, layers, jobs, scratch);
     PrintMainTable(runs, variants, results, csv);
+    if (!starts.empty()) PrintSummary(runs, variants, results);
     if (sweep) PrintSweepTable(runs, variants, results);
     if (csv) std::fclose(csv);
   } catch (const std::exception& e) {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -145,6 +146,52 @@ int OdometryTruthUntil(BenchRun* run, double until_s) {
     tool::ToProto(corrected(o->timestamp_ns(), tool::FromProto(o->pose())), o->mutable_pose());
   }
   return replaced;
+}
+
+BenchRun StartRunAt(const BenchRun& run, double start_s) {
+  if (run.odometry.empty()) throw std::runtime_error(run.name + ": no odometry to start from");
+  const int64_t start_ns = run.odometry.front().t_ns + static_cast<int64_t>(start_s * 1e9);
+  BenchRun out = run;
+  out.name = run.name + "@" + std::to_string(static_cast<int>(std::lround(start_s)));
+  if (start_s == 0.0) return out;  // the run itself, to the bit
+  auto drop_before = [start_ns](tool::Trajectory* tr) {
+    tr->erase(tr->begin(), std::find_if(tr->begin(), tr->end(), [&](const tool::StampedPose& p) {
+                return p.t_ns >= start_ns;
+              }));
+  };
+  drop_before(&out.groundtruth);
+  drop_before(&out.odometry);
+  if (out.odometry.empty() || out.groundtruth.empty())
+    throw std::runtime_error(out.name + ": nothing left after the start");
+  const auto truth0 =
+      std::find_if(out.groundtruth.begin(), out.groundtruth.end(),
+                   [&](const tool::StampedPose& p) { return p.t_ns == out.odometry.front().t_ns; });
+  if (truth0 == out.groundtruth.end())
+    throw std::runtime_error(out.name + ": --starts needs the truth at the first odometry time");
+  // world <- odometry frame, such that the first kept odometry pose is the truth.
+  const Eigen::Isometry3d world_T_odom = truth0->pose * out.odometry.front().pose.inverse();
+  for (tool::StampedPose& p : out.odometry) p.pose = world_T_odom * p.pose;
+  out.inputs.clear();
+  bool first_odometry = true;
+  for (const v1::Envelope& e : run.inputs) {
+    int64_t t_ns = 0;
+    if (e.has_odometry()) {
+      t_ns = e.odometry().timestamp_ns();
+    } else if (e.has_bearing()) {
+      t_ns = e.bearing().timestamp_ns();
+    } else if (e.has_csi()) {
+      t_ns = e.csi().timestamp_ns();
+    }
+    if (t_ns < start_ns) continue;
+    out.inputs.push_back(e);
+    if (e.has_odometry()) {
+      v1::Odometry* o = out.inputs.back().mutable_odometry();
+      tool::ToProto(world_T_odom * tool::FromProto(o->pose()), o->mutable_pose());
+      if (first_odometry) o->clear_increment_covariance();  // its predecessor is gone
+      first_odometry = false;
+    }
+  }
+  return out;
 }
 
 }  // namespace viwid::est::bench

@@ -62,4 +62,15 @@ int InjectBiasedStretch(BenchRun* run, const std::string& ap_id, double start_s,
 // timestamps (both sources have them); returns the samples replaced.
 int OdometryTruthUntil(BenchRun* run, double until_s);
 
+// The run from `start_s` after its first odometry time on (--starts): a new
+// run over the same floor and APs that starts elsewhere, at another time of
+// the odometry's drift. Everything before is dropped; the odometry is
+// re-expressed so that it equals the truth at its new first sample (the
+// convention of both sources: the odometry frame is the world at t0), its
+// increments unchanged. The name gets "@<start_s>". Several starts of one
+// run give more samples of the first minutes, which decide a run's map frame
+// (docs/estimator.md, "What the online error is made of"). Throws when
+// nothing is left or the truth is missing at the new first odometry time.
+BenchRun StartRunAt(const BenchRun& run, double start_s);
+
 }  // namespace viwid::est::bench
