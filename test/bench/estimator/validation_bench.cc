@@ -179,7 +179,9 @@ std::vector<std::vector<Result>> RunAll(const std::vector<BenchRun>& runs,
   return results;
 }
 
-void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant>& variants,
+// odometry[r]: run r's odometry alone, scored once by main.
+void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<RunScore>& odometry,
+                    const std::vector<Variant>& variants,
                     const std::vector<std::vector<Result>>& results, std::FILE* csv) {
   std::printf(
       "\n| run | source | config | XY median / p90 / max m | SE(2) median / p90 m | yaw median ° | "
@@ -192,7 +194,7 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant
                  "tilt_p90_deg,z_p90_m,aps_found,ap_xy_median,ap_xy_max,ap_z_max,gated\n");
   }
   for (size_t r = 0; r < runs.size(); ++r) {
-    const RunScore o = viwid::est::bench::ScoreTrajectory(runs[r].groundtruth, runs[r].odometry);
+    const RunScore& o = odometry[r];
     std::printf("| %s | %s | odometry | %.2f / %.2f / %.2f | %.2f / %.2f | %.2f | %.2f | %.3f | "
                 "| | | | |\n",
                 runs[r].name.c_str(), runs[r].source.c_str(), o.xy_median, o.xy_p90, o.xy_max,
@@ -221,8 +223,11 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<Variant
 // Per source and configuration, over the runs: the median of the runs' XY
 // medians and p90s beside odometry's, the worst run, and how many runs are
 // worse than their odometry at the median. Single runs move with rounding
-// (docs/estimator.md); a change is judged on many.
-void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<Variant>& variants,
+// (docs/estimator.md); a change is judged on many. The "median" of an even
+// count is the upper of the two middle values (what the figures in
+// docs/estimator.md and docs/notes were measured with).
+void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<RunScore>& odometry,
+                  const std::vector<Variant>& variants,
                   const std::vector<std::vector<Result>>& results) {
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -237,8 +242,7 @@ void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<Variant>&
       int worse = 0;
       for (size_t r = 0; r < runs.size(); ++r) {
         if (runs[r].source != source) continue;
-        const RunScore o =
-            viwid::est::bench::ScoreTrajectory(runs[r].groundtruth, runs[r].odometry);
+        const RunScore& o = odometry[r];
         const RunScore& s = results[r][v].score;
         med.push_back(s.xy_median);
         p90.push_back(s.xy_p90);
@@ -490,8 +494,11 @@ int main(int argc, char** argv) {
     if (sweep) variants = SweepVariants();
     if (variants.empty()) variants.push_back({"viwid", ""});
     const auto results = RunAll(runs, variants, layers, jobs, scratch);
-    PrintMainTable(runs, variants, results, csv);
-    if (!starts.empty()) PrintSummary(runs, variants, results);
+    std::vector<RunScore> odometry;
+    for (const BenchRun& r : runs)
+      odometry.push_back(viwid::est::bench::ScoreTrajectory(r.groundtruth, r.odometry));
+    PrintMainTable(runs, odometry, variants, results, csv);
+    if (!starts.empty()) PrintSummary(runs, odometry, variants, results);
     if (sweep) PrintSweepTable(runs, variants, results);
     if (csv) std::fclose(csv);
   } catch (const std::exception& e) {

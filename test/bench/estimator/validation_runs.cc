@@ -174,15 +174,7 @@ BenchRun StartRunAt(const BenchRun& run, double start_s) {
   out.inputs.clear();
   bool first_odometry = true;
   for (const v1::Envelope& e : run.inputs) {
-    int64_t t_ns = 0;
-    if (e.has_odometry()) {
-      t_ns = e.odometry().timestamp_ns();
-    } else if (e.has_bearing()) {
-      t_ns = e.bearing().timestamp_ns();
-    } else if (e.has_csi()) {
-      t_ns = e.csi().timestamp_ns();
-    }
-    if (t_ns < start_ns) continue;
+    if (tool::EnvelopeTime(e) < start_ns) continue;
     out.inputs.push_back(e);
     if (e.has_odometry()) {
       v1::Odometry* o = out.inputs.back().mutable_odometry();
