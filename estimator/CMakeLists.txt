@@ -12,6 +12,7 @@ add_library(viwid_estimator
   src/ap_life_cycle.cc
   src/ap_eviction.cc
   src/fixed_ray_set.cc
+  src/prior_place_history.cc
   src/odometry_buffer.cc
   src/marginalization.cc
   src/pose.cc

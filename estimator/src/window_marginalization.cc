@@ -116,12 +116,15 @@ bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>*
         if (range < 0.2) continue;
         const double r = BearingResidual(wa, x, b->azimuth_rad - ap.bias, b->ambiguous);
         const double sigma = model_.BearingSigma(*b, wa, ap);
+        // Recorded before the inlier test: an outlier's place is a repeat too.
+        const double repeat = ap.prior_places.InflationAndRecord(wa.translation().head<2>(),
+                                                                 b->t_ns, tuning_.prior_places);
         entry.whitened_residual = r / sigma;
         if (std::abs(entry.whitened_residual) > tuning_.prior_inlier_sigmas) {
           log.push_back(entry);  // outlier: dropped, weight 0
           continue;
         }
-        BearingConstants c{b->k_T_array, b->azimuth_rad, sigma, b->ambiguous};
+        BearingConstants c{b->k_T_array, b->azimuth_rad, repeat * sigma, b->ambiguous};
         if (with_bias) {
           add(BearingFactor::CreateWithBias(c), loss_, {pose_ref(k0), ap_ref(ap), bias_ref(ap)});
         } else {

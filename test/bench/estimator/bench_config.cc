@@ -52,6 +52,8 @@ const std::map<std::string, Setter>& Setters() {
       {"holdpose",
        [](Config* c, double v) { c->tuning.immature_ambiguous_rays_hold_pose = v > 0.0; }},
       {"inl", [](Config* c, double v) { c->tuning.prior_inlier_sigmas = v; }},
+      {"placer", [](Config* c, double v) { c->tuning.prior_places.radius_m = v; }},
+      {"placemem", [](Config* c, double v) { c->tuning.prior_places.memory_s = v; }},
       {"rayinf", [](Config* c, double v) { c->tuning.ray_sigma_inflation = v; }},
       {"maxrays",
        [](Config* c, double v) { c->tuning.max_fixed_rays_per_ap = static_cast<int>(v); }},

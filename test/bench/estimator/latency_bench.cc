@@ -55,6 +55,8 @@ void BM_UpdateLatency(benchmark::State& state) {
   const double window_s = static_cast<double>(state.range(0));
   const int num_aps = static_cast<int>(state.range(1));
   const int max_iterations = static_cast<int>(state.range(2));
+  // 0: the repeated-places inflation of prior bearings off (its cost).
+  const bool places = state.range(3) != 0;
   const double duration_s = std::max(180.0, 3.0 * window_s + 60.0);
   const sim::SimulatedRun run = MakeRun(num_aps, duration_s);
   std::vector<double> latencies, cpu;
@@ -63,7 +65,9 @@ void BM_UpdateLatency(benchmark::State& state) {
     viwid::est::EstimatorOptions o = viwid::est::testing::OptionsFor(run);
     o.window_s = window_s;
     if (max_iterations > 0) o.max_iterations = static_cast<uint32_t>(max_iterations);
-    Estimator est(o);
+    viwid::est::EstimatorTuning tuning;
+    if (!places) tuning.prior_places.radius_m = 0.0;
+    Estimator est(o, tuning);
     latencies.clear();
     cpu.clear();
     double cpu_before = ThreadCpuMs();
@@ -98,16 +102,17 @@ void BM_UpdateLatency(benchmark::State& state) {
 }
 
 BENCHMARK(BM_UpdateLatency)
-    ->ArgNames({"window_s", "aps", "iters"})
-    ->Args({5, 8, 0})
-    ->Args({10, 8, 0})
-    ->Args({20, 8, 0})
-    ->Args({40, 8, 0})
-    ->Args({20, 4, 0})
-    ->Args({20, 16, 0})
-    ->Args({20, 8, 3})
-    ->Args({20, 8, 5})
-    ->Args({20, 8, 10})
+    ->ArgNames({"window_s", "aps", "iters", "places"})
+    ->Args({5, 8, 0, 1})
+    ->Args({10, 8, 0, 1})
+    ->Args({20, 8, 0, 1})
+    ->Args({20, 8, 0, 0})
+    ->Args({40, 8, 0, 1})
+    ->Args({20, 4, 0, 1})
+    ->Args({20, 16, 0, 1})
+    ->Args({20, 8, 3, 1})
+    ->Args({20, 8, 5, 1})
+    ->Args({20, 8, 10, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "viwid/estimator/ap_initializer.h"
+#include "viwid/estimator/prior_place_history.h"
 
 namespace viwid::est {
 
@@ -66,6 +67,14 @@ struct EstimatorTuning {
   // Bearings whose whitened residual exceeds this at marginalization time do
   // not enter the prior at all (the others enter with frozen robust weights).
   double prior_inlier_sigmas = 3.0;
+  // A mature AP's bearing enters the prior with σ·√(1 + k), k its earlier
+  // prior bearings within radius_m over the last memory_s
+  // (prior_place_history.h). Measured on the multi-start sets of both
+  // sources (docs/estimator.md, "Repeated places in the prior"): the median
+  // of the runs' medians 0.57 → 0.51 m (validation, 12 runs) and 0.50 →
+  // 0.45 m (simulator, 32 runs); radii 0.25–2 m and memories 10–60 s are
+  // all better than off there. radius_m 0 = off.
+  PriorPlaceOptions prior_places;
   // Gate at insertion: refuse a bearing to a mature AP when |residual| >
   // gate_rad + gate_prediction_sigmas · σ_prediction (AP σ over range).
   double gate_prediction_sigmas = 3.0;

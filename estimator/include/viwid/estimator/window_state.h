@@ -31,6 +31,7 @@
 #include "viwid/estimator/factors/fixed_ray_factor.h"
 #include "viwid/estimator/marginalization.h"
 #include "viwid/estimator/pose.h"
+#include "viwid/estimator/prior_place_history.h"
 
 namespace viwid::est {
 
@@ -85,6 +86,8 @@ struct ApTrack {
   double init_prior_sigma_m = 0.0;
   Eigen::Vector2d init_prior_xy = Eigen::Vector2d::Zero();
   std::vector<FixedRay> fixed_rays;
+  // Where its bearings entered the prior lately (repeats count less).
+  PriorPlaceHistory prior_places;
   RssiPeakTracker rssi;
   // Triangulation candidate awaiting confirmation (ApLifeCycle::TryInitialize).
   std::optional<Eigen::Vector2d> candidate;
