@@ -73,7 +73,7 @@ step "CSI frontend accuracy (csi_accuracy, $CSI_TRIALS trials per regime)"
 
 step "estimator update latency (20 s window, 4 and 8 APs, $LAT_REPS repetitions)"
 "${RUN[@]}" "$B/estimator/viwid_bench_estimator_latency" \
-  --benchmark_filter='BM_UpdateLatency/window_s:20/aps:(4|8)/iters:0/' \
+  --benchmark_filter='BM_UpdateLatency/window_s:20/aps:(4|8)/iters:0/places:1/' \
   --benchmark_repetitions=$LAT_REPS --benchmark_format=json \
   --benchmark_out="$RAW/estimator_latency.json" >/dev/null
 

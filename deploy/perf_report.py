@@ -117,7 +117,7 @@ def estimator(r, raw):
     b = gbench_medians(os.path.join(raw, "estimator_latency.json"))
     for aps in (4, 8):
         # iters:0 = the default iteration cap (the bench's other caps are variants).
-        name = f"BM_UpdateLatency/window_s:20/aps:{aps}/iters:0/iterations:1"
+        name = f"BM_UpdateLatency/window_s:20/aps:{aps}/iters:0/places:1/iterations:1"
         v = b.get(name, {})
         med, p99 = v.get("median_ms"), v.get("p99_ms")
         r.add("Estimator", f"update_ms_median_20s_{aps}aps",

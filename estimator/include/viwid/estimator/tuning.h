@@ -73,7 +73,8 @@ struct EstimatorTuning {
   // sources (docs/estimator.md, "Repeated places in the prior"): the median
   // of the runs' medians 0.57 → 0.51 m (validation, 12 runs) and 0.50 →
   // 0.45 m (simulator, 32 runs); radii 0.25–2 m and memories 10–60 s are
-  // all better than off there. radius_m 0 = off.
+  // all better than off in that median. Its cost is some of the map's
+  // heading hold (16 VIO seeds: yaw 1.22 → 1.36°). radius_m 0 = off.
   PriorPlaceOptions prior_places;
   // Gate at insertion: refuse a bearing to a mature AP when |residual| >
   // gate_rad + gate_prediction_sigmas · σ_prediction (AP σ over range).
