@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -201,12 +202,26 @@ int DaemonProcess::Terminate(std::chrono::milliseconds timeout, double* seconds)
       if (seconds) {
         *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      if (code != 0) PrintLogTail("viwidd exited with status " + std::to_string(code));
+      return code;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   Kill9();
+  PrintLogTail("viwidd did not exit within " + std::to_string(timeout.count()) + " ms of SIGTERM");
   return -1;
+}
+
+void DaemonProcess::PrintLogTail(const std::string& why) const {
+  // A daemon that ended badly in CI leaves nothing else behind: its
+  // directory (and log) goes with this object.
+  const std::string log = Log();
+  size_t start = log.size();
+  for (int lines = 0; lines <= 60 && start > 0;) {
+    if (log[--start] == '\n') ++lines;
+  }
+  std::cerr << why << "; the end of its log:\n" << log.substr(start) << std::endl;
 }
 
 void DaemonProcess::Kill9() {

@@ -73,6 +73,9 @@ class DaemonProcess {
   bool running() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
   std::string Log() const;
+  // Writes `why` and the last 60 lines of the log to stderr (Terminate does
+  // when the daemon exits badly or not at all).
+  void PrintLogTail(const std::string& why) const;
   // Polls the log until it contains `needle` or the timeout passes.
   bool WaitForLog(const std::string& needle, std::chrono::milliseconds timeout) const;
 
