@@ -41,7 +41,7 @@ const char* const kUsage =
     "  viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]\n"
     "      [--seed N] [--duration S] [--config NAME] [--set key=value,...]\n"
     "      [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]\n"
-    "      [--validation DIR] [--start S]\n"
+    "      [--validation DIR] [--start S] [--inject AP_INDEX:START_S:LEN_S:OFFSET_DEG]\n"
     "\n"
     "--validation DIR traces a validation-format directory (groundtruth.tum,\n"
     "odometry.tum, bearings.csv, aps.csv, meta.json) instead of a simulated run,\n"
@@ -54,7 +54,10 @@ const char* const kUsage =
     "heading from the current state (docs/estimator.md, \"Long runs\").\n"
     "--yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.\n"
     "--start S traces the run from S s on, its odometry re-zeroed to the truth there\n"
-    "(viwid_bench_validation --starts); times in the CSV count from S.\n";
+    "(viwid_bench_validation --starts); times in the CSV count from S.\n"
+    "--inject offsets the bearings of the AP with that index (the AP<i> of the\n"
+    "CSV) in [START_S, START_S + LEN_S) by OFFSET_DEG and raises their RSSI to\n"
+    "-45 dBm at least (viwid_bench_validation --inject); they count as bad.\n";
 
 namespace sim = viwid::sim;
 namespace est = viwid::est;
@@ -210,7 +213,7 @@ void FeedLikeDaemon(const sim::SimulatedRun& run, est::Estimator* e, int64_t lat
 
 int Run(int argc, char** argv) {
   std::string odometry = "vio", array = "square", config = "viwid", overrides, out = "trace.csv",
-              validation;
+              validation, inject;
   double duration = 1380.0, step = 1.0, yaw_rate_bias = -1.0, start = 0.0;
   uint64_t seed = 1;
   for (const auto& [k, v] : est::bench::ParseArgPairs(argc, argv, kUsage)) {
@@ -236,6 +239,8 @@ int Run(int argc, char** argv) {
       validation = v;
     else if (k == "--start")
       start = std::atof(v.c_str());
+    else if (k == "--inject")
+      inject = v;
     else
       return est::bench::UnknownOption(k);
   }
@@ -252,6 +257,27 @@ int Run(int argc, char** argv) {
   if (yaw_rate_bias >= 0.0) sc.odometry.vio.yaw_rate_bias_rad_per_s = yaw_rate_bias;
   sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
   if (start > 0.0) StartAt(&run, start);
+  if (!inject.empty()) {
+    int ap = -1;
+    double from_s = 0, len_s = 0, off_deg = 0;
+    if (std::sscanf(inject.c_str(), "%d:%lf:%lf:%lf", &ap, &from_s, &len_s, &off_deg) != 4 ||
+        ap < 0 || ap >= static_cast<int>(run.aps.size()) || !(len_s > 0.0)) {
+      std::fprintf(stderr, "--inject AP_INDEX:START_S:LEN_S:OFFSET_DEG\n");
+      return 2;
+    }
+    const int64_t a = run.odometry.front().t_ns + static_cast<int64_t>(from_s * 1e9);
+    const int64_t b = a + static_cast<int64_t>(len_s * 1e9);
+    int changed = 0;
+    for (sim::SimulatedBearing& x : run.bearings) {
+      if (x.ap_index != ap || x.t_ns < a || x.t_ns >= b) continue;
+      x.azimuth_rad = std::remainder(x.azimuth_rad + off_deg * M_PI / 180.0, 2.0 * M_PI);
+      x.rssi_dbm = std::max(x.rssi_dbm, -45.0);
+      x.in_bad_stretch = true;
+      ++changed;
+    }
+    std::fprintf(stderr, "injected: %d bearings of AP%d offset by %.1f deg\n", changed, ap,
+                 off_deg);
+  }
   // A validation run starts from the daemon's defaults (what viwid run
   // uses), not the bench's own; --config then changes what it names.
   viwid::daemon::PipelineOptions po;

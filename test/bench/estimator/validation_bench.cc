@@ -467,12 +467,20 @@ int main(int argc, char** argv) {
     const std::string scratch = fs::temp_directory_path().string();
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (!inject.empty()) {
-      std::string ap;
+      // The AP id may hold colons itself (the simulator's APs are MAC
+      // addresses): the three numbers are the last three fields.
       double start = 0, len = 0, off_deg = 0;
-      std::stringstream ss(inject);
-      std::getline(ss, ap, ':');
-      char c1, c2;
-      ss >> start >> c1 >> len >> c2 >> off_deg;
+      std::string ap = inject;
+      std::string numbers;
+      for (int field = 0; field < 3; ++field) {
+        const size_t colon = ap.rfind(':');
+        if (colon == std::string::npos)
+          throw std::runtime_error("--inject AP:START:LEN:OFFSET_DEG");
+        numbers = ap.substr(colon + 1) + (field == 0 ? "" : " ") + numbers;
+        ap.resize(colon);
+      }
+      std::stringstream ss(numbers);
+      ss >> start >> len >> off_deg;
       if (ap.empty() || !ss || len <= 0) throw std::runtime_error("--inject AP:START:LEN:OFFSET_DEG");
       std::vector<BenchRun> injected = runs;
       for (BenchRun& r : injected) {
