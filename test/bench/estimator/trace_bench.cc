@@ -41,7 +41,7 @@ const char* const kUsage =
     "  viwid_bench_estimator_trace [--odometry vio|wheel] [--array square|linear]\n"
     "      [--seed N] [--duration S] [--config NAME] [--set key=value,...]\n"
     "      [--step S] [--out FILE.csv] [--yaw_rate_bias RAD_PER_S]\n"
-    "      [--validation DIR] [--start S] [--inject AP_INDEX:START_S:LEN_S:OFFSET_DEG]\n"
+    "      [--validation DIR] [--start S] [--inject AP:START_S:LEN_S:OFFSET_DEG]\n"
     "\n"
     "--validation DIR traces a validation-format directory (groundtruth.tum,\n"
     "odometry.tum, bearings.csv, aps.csv, meta.json) instead of a simulated run,\n"
@@ -55,9 +55,10 @@ const char* const kUsage =
     "--yaw_rate_bias (≥ 0) overrides the simulated VIO's constant yaw drift rate.\n"
     "--start S traces the run from S s on, its odometry re-zeroed to the truth there\n"
     "(viwid_bench_validation --starts); times in the CSV count from S.\n"
-    "--inject offsets the bearings of the AP with that index (the AP<i> of the\n"
-    "CSV) in [START_S, START_S + LEN_S) by OFFSET_DEG and raises their RSSI to\n"
-    "-45 dBm at least (viwid_bench_validation --inject); they count as bad.\n";
+    "--inject offsets the bearings of the AP with that id (a MAC address for the\n"
+    "simulator's) in [START_S, START_S + LEN_S) by OFFSET_DEG and raises their\n"
+    "RSSI to -45 dBm at least, as viwid_bench_validation --inject does; they\n"
+    "count as bad.\n";
 
 namespace sim = viwid::sim;
 namespace est = viwid::est;
@@ -258,25 +259,18 @@ int Run(int argc, char** argv) {
   sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
   if (start > 0.0) StartAt(&run, start);
   if (!inject.empty()) {
-    int ap = -1;
-    double from_s = 0, len_s = 0, off_deg = 0;
-    if (std::sscanf(inject.c_str(), "%d:%lf:%lf:%lf", &ap, &from_s, &len_s, &off_deg) != 4 ||
-        ap < 0 || ap >= static_cast<int>(run.aps.size()) || !(len_s > 0.0)) {
-      std::fprintf(stderr, "--inject AP_INDEX:START_S:LEN_S:OFFSET_DEG\n");
-      return 2;
-    }
-    const int64_t a = run.odometry.front().t_ns + static_cast<int64_t>(from_s * 1e9);
-    const int64_t b = a + static_cast<int64_t>(len_s * 1e9);
+    const est::bench::BiasedStretch stretch = est::bench::BiasedStretch::Parse(inject);
     int changed = 0;
-    for (sim::SimulatedBearing& x : run.bearings) {
-      if (x.ap_index != ap || x.t_ns < a || x.t_ns >= b) continue;
-      x.azimuth_rad = std::remainder(x.azimuth_rad + off_deg * M_PI / 180.0, 2.0 * M_PI);
-      x.rssi_dbm = std::max(x.rssi_dbm, -45.0);
-      x.in_bad_stretch = true;
+    for (sim::SimulatedBearing& b : run.bearings) {
+      if (b.ap_index < 0 ||
+          !stretch.Apply(run.aps[static_cast<size_t>(b.ap_index)].id, b.t_ns,
+                         run.odometry.front().t_ns, &b.azimuth_rad, &b.rssi_dbm)) {
+        continue;
+      }
+      b.in_bad_stretch = true;
       ++changed;
     }
-    std::fprintf(stderr, "injected: %d bearings of AP%d offset by %.1f deg\n", changed, ap,
-                 off_deg);
+    std::fprintf(stderr, "injected: %d bearings of AP %s\n", changed, stretch.ap_id.c_str());
   }
   // A validation run starts from the daemon's defaults (what viwid run
   // uses), not the bench's own; --config then changes what it names.

@@ -467,26 +467,13 @@ int main(int argc, char** argv) {
     const std::string scratch = fs::temp_directory_path().string();
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (!inject.empty()) {
-      // The AP id may hold colons itself (the simulator's APs are MAC
-      // addresses): the three numbers are the last three fields.
-      double start = 0, len = 0, off_deg = 0;
-      std::string ap = inject;
-      std::string numbers;
-      for (int field = 0; field < 3; ++field) {
-        const size_t colon = ap.rfind(':');
-        if (colon == std::string::npos)
-          throw std::runtime_error("--inject AP:START:LEN:OFFSET_DEG");
-        numbers = ap.substr(colon + 1) + (field == 0 ? "" : " ") + numbers;
-        ap.resize(colon);
-      }
-      std::stringstream ss(numbers);
-      ss >> start >> len >> off_deg;
-      if (ap.empty() || !ss || len <= 0) throw std::runtime_error("--inject AP:START:LEN:OFFSET_DEG");
+      const viwid::est::bench::BiasedStretch stretch =
+          viwid::est::bench::BiasedStretch::Parse(inject);
       std::vector<BenchRun> injected = runs;
       for (BenchRun& r : injected) {
-        const int n = viwid::est::bench::InjectBiasedStretch(&r, ap, start, len,
-                                                             off_deg * M_PI / 180.0, -45.0);
-        std::fprintf(stderr, "%s: %d bearings of AP %s offset\n", r.name.c_str(), n, ap.c_str());
+        const int n = viwid::est::bench::InjectBiasedStretch(&r, stretch);
+        std::fprintf(stderr, "%s: %d bearings of AP %s offset\n", r.name.c_str(), n,
+                     stretch.ap_id.c_str());
       }
       const std::vector<Variant> one = {{"defaults", ""}};
       const auto clean = RunAll(runs, one, layers, jobs, scratch);
@@ -496,7 +483,7 @@ int main(int argc, char** argv) {
         c.push_back(clean[r][0]);
         j.push_back(inj[r][0]);
       }
-      PrintInjectTable(runs, c, j, start + len);
+      PrintInjectTable(runs, c, j, stretch.end_s());
       return 0;
     }
     if (sweep) variants = SweepVariants();
