@@ -84,11 +84,14 @@ if [[ -z "$ONLY" || "$ONLY" == asan || "$ONLY" == fuzz ]]; then
       #   covariance's consistency (~3 s each normally, ~75 s under ASan); the
       #   same code runs here in PoseCovariance.*, PublishedCovariance.* and
       #   BlockCovariance.*.
+      # - Recovery.*: four long simulated runs (~20 s in the normal suite) and
+      #   an accuracy bar like the ones above; the code they run is the
+      #   estimator's ordinary path, which the other tests cover here.
       ASAN_SKIP='clients\.install_find_package|DaemonLoad\.FloodIsCounted'
       ASAN_SKIP+='|CalibrationEstimate\.RecoversInjectedOffsetsWithin1Degree'
       ASAN_SKIP+='|Nonlinear\.FixedLagStaysWithinTenPercentOfBatchAndApsConverge'
       ASAN_SKIP+='|Nonlinear\.LinearArrayWithMirroredBearingsStaysNearTheSquareArrayOverFourRuns'
-      ASAN_SKIP+='|PoseCovarianceSim\.'
+      ASAN_SKIP+='|PoseCovarianceSim\.|Recovery\.'
       VIWID_TEST_TIMEOUT_SCALE=2 step "asan+ubsan tests" ctest --test-dir build-asan --output-on-failure -j2 \
         --timeout 900 -LE fuzz -E "$ASAN_SKIP"
     fi

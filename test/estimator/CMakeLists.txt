@@ -29,7 +29,7 @@ endif()
 
 # Tests on simulated runs (need the scenario simulator).
 if(TARGET viwid_est_testkit)
-  foreach(t nonlinear_test pose_covariance_sim_test)
+  foreach(t nonlinear_test pose_covariance_sim_test recovery_test)
     add_executable(est_${t} ${t}.cc)
     target_link_libraries(est_${t} PRIVATE viwid_est_testkit GTest::gtest_main viwid_warnings)
     gtest_discover_tests(est_${t} DISCOVERY_TIMEOUT 60)
