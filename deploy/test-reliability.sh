@@ -33,7 +33,7 @@ COMMON=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER
         "-DCMAKE_CXX_FLAGS_RELEASE=$OPT" "-DCMAKE_C_FLAGS_RELEASE=$OPT" -DCMAKE_UNITY_BUILD=ON
         -DVIWID_BUILD_BENCHMARKS=OFF -DVIWID_WERROR="${VIWID_WERROR:-OFF}")
 
-export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
+export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:handle_abort=1
 export UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS="suppressions=$PWD/test/sanitizers/tsan.supp:second_deadlock_stack=1"
 

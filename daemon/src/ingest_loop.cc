@@ -40,9 +40,19 @@ class ConnectionMonitor : public zmq::monitor_t {
                    << "); producer connections are not counted";
     }
   }
-  // Handles the events that are waiting, without blocking.
+  // Handles the events that are waiting, without blocking. The monitor only
+  // counts connections: should libzmq fail it (zmq::poll throws on any
+  // error), it is switched off with a message instead of ending the ingest
+  // thread — an exception out of a thread function aborts the process.
   void Poll() {
-    while (active_ && check_event(0)) {
+    try {
+      while (active_ && check_event(0)) {
+      }
+    } catch (const zmq::error_t& e) {
+      active_ = false;
+      rt_->counters.other.Add("input/monitor_failures");
+      LOG(ERROR) << "ingest: the connection monitor failed (" << e.what()
+                 << "); producer connections are no longer counted";
     }
   }
 
@@ -160,8 +170,14 @@ class Ingest {
 
   void DrainParts() {
     zmq::message_t part;
-    while (socket_.get(zmq::sockopt::rcvmore) != 0) {
-      if (!socket_.recv(part, zmq::recv_flags::dontwait)) break;
+    try {
+      while (socket_.get(zmq::sockopt::rcvmore) != 0) {
+        if (!socket_.recv(part, zmq::recv_flags::dontwait)) break;
+      }
+    } catch (const zmq::error_t& e) {
+      // The rest of that message is lost either way; the next recv starts clean.
+      if (e.num() != EINTR)
+        LOG(ERROR) << "ingest: discarding a multipart message failed: " << e.what();
     }
   }
 
