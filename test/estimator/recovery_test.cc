@@ -99,21 +99,23 @@ Excess MeasureRecovery(uint64_t seed, const Stretch& s, double observe_after_s) 
   return out;
 }
 
+// The target: from 30 s after a 50-s stretch on (observed for 60 s), at
+// most 0.3 m above the clean run.
+void ExpectLeftWithin30s(uint64_t seed, const std::string& ap_id, double start_s,
+                         double offset_deg) {
+  const Excess e = MeasureRecovery(seed, {ap_id, start_s, 50.0, offset_deg * M_PI / 180.0}, 60.0);
+  EXPECT_LE(e.after_m, 0.3) << "seed " << seed << ", AP " << ap_id;
+}
+
 // The simulator's cases with the AP heard through the stretch (≥ 300
 // bearings in its 50 s; a stretch where the AP is hardly heard tests
 // nothing, which the bearing count above checks).
 TEST(Recovery, APositiveStretchIsLeftWithin30sAfterItEnds) {
-  // Seed 3, AP 02:…:02, 50 s of +30° from 600 s.
-  const Excess e =
-      MeasureRecovery(3, {"02:00:00:00:00:02", 600.0, 50.0, 30.0 * M_PI / 180.0}, 60.0);
-  EXPECT_LE(e.after_m, 0.3);
+  ExpectLeftWithin30s(3, "02:00:00:00:00:02", 600.0, 30.0);
 }
 
 TEST(Recovery, ANegativeStretchIsLeftWithin30sAfterItEnds) {
-  // Seed 4, AP 02:…:03, 50 s of −25° from 900 s.
-  const Excess e =
-      MeasureRecovery(4, {"02:00:00:00:00:03", 900.0, 50.0, -25.0 * M_PI / 180.0}, 60.0);
-  EXPECT_LE(e.after_m, 0.3);
+  ExpectLeftWithin30s(4, "02:00:00:00:00:03", 900.0, -25.0);
 }
 
 // Known misses (docs/estimator.md, "Recovery from a biased stretch"), kept
@@ -124,15 +126,11 @@ TEST(Recovery, ANegativeStretchIsLeftWithin30sAfterItEnds) {
 // - seed 1: the map holds, but the stretched AP is almost the only one in
 //   view after it, and the heading it turned takes ~50 s to come back.
 TEST(Recovery, DISABLED_AStretchThatOutlastsTheDemotionIsLeftWithin30s) {
-  const Excess e =
-      MeasureRecovery(2, {"02:00:00:00:00:01", 300.0, 50.0, 30.0 * M_PI / 180.0}, 60.0);
-  EXPECT_LE(e.after_m, 0.3);
+  ExpectLeftWithin30s(2, "02:00:00:00:00:01", 300.0, 30.0);
 }
 
 TEST(Recovery, DISABLED_AStretchOfTheOnlyApInViewIsLeftWithin30s) {
-  const Excess e =
-      MeasureRecovery(1, {"02:00:00:00:00:03", 900.0, 50.0, -25.0 * M_PI / 180.0}, 60.0);
-  EXPECT_LE(e.after_m, 0.3);
+  ExpectLeftWithin30s(1, "02:00:00:00:00:03", 900.0, -25.0);
 }
 
 }  // namespace
