@@ -319,12 +319,16 @@ void PrintSweepTable(const std::vector<BenchRun>& runs, const std::vector<Varian
 
 // The injected run against the clean one: the largest excess of its error
 // during the stretch and from 30 s after it on.
-void PrintInjectTable(const std::vector<BenchRun>& runs, const std::vector<Result>& clean,
-                      const std::vector<Result>& injected, double end_s) {
+// `changed`: the bearings the stretch edited per run. A stretch whose AP is
+// hardly heard then tests nothing, and its zero excess says nothing.
+void PrintInjectTable(const std::vector<BenchRun>& runs, const std::vector<int>& changed,
+                      const std::vector<Result>& clean, const std::vector<Result>& injected,
+                      double end_s) {
   std::printf(
       "\nInjected stretch: XY error excess over the clean run, m\n\n"
-      "| run | clean median | injected median | max excess in stretch | max excess from end+30 s "
-      "| time back within 0.3 m s after end |\n|---|---|---|---|---|---|\n");
+      "| run | bearings in the stretch | clean median | injected median | max excess in stretch "
+      "| max excess from end+30 s | time back within 0.3 m s after end |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (size_t r = 0; r < runs.size(); ++r) {
     const int64_t t0 = runs[r].odometry.front().t_ns;
     const RunScore& c = clean[r].score;
@@ -344,8 +348,8 @@ void PrintInjectTable(const std::vector<BenchRun>& runs, const std::vector<Resul
         if (excess > 0.3) last_bad_s = t - end_s;
       }
     }
-    std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.1f |\n", runs[r].name.c_str(),
-                c.xy_median, j.xy_median, in_stretch, after, std::max(0.0, last_bad_s));
+    std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f | %.1f |\n", runs[r].name.c_str(),
+                changed[r], c.xy_median, j.xy_median, in_stretch, after, std::max(0.0, last_bad_s));
   }
 }
 
@@ -470,11 +474,9 @@ int main(int argc, char** argv) {
       const viwid::est::bench::BiasedStretch stretch =
           viwid::est::bench::BiasedStretch::Parse(inject);
       std::vector<BenchRun> injected = runs;
-      for (BenchRun& r : injected) {
-        const int n = viwid::est::bench::InjectBiasedStretch(&r, stretch);
-        std::fprintf(stderr, "%s: %d bearings of AP %s offset\n", r.name.c_str(), n,
-                     stretch.ap_id.c_str());
-      }
+      std::vector<int> changed;
+      for (BenchRun& r : injected)
+        changed.push_back(viwid::est::bench::InjectBiasedStretch(&r, stretch));
       const std::vector<Variant> one = {{"defaults", ""}};
       const auto clean = RunAll(runs, one, layers, jobs, scratch);
       const auto inj = RunAll(injected, one, layers, jobs, scratch);
@@ -483,7 +485,7 @@ int main(int argc, char** argv) {
         c.push_back(clean[r][0]);
         j.push_back(inj[r][0]);
       }
-      PrintInjectTable(runs, c, j, stretch.end_s());
+      PrintInjectTable(runs, changed, c, j, stretch.end_s());
       return 0;
     }
     if (sweep) variants = SweepVariants();
