@@ -22,7 +22,7 @@ endforeach()
 
 # Scenario runner shared by the nonlinear tests and the accuracy benchmark.
 if(TARGET viwid_sim)
-  add_library(viwid_est_testkit STATIC sim_runner.cc)
+  add_library(viwid_est_testkit STATIC sim_runner.cc biased_stretch.cc)
   target_include_directories(viwid_est_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(viwid_est_testkit PUBLIC viwid_estimator viwid_sim PRIVATE viwid_warnings)
 endif()

@@ -14,46 +14,24 @@
 #include <string>
 #include <vector>
 
+#include "biased_stretch.h"
 #include "sim_runner.h"
 
 namespace viwid::est {
 namespace {
 
-struct Stretch {
-  std::string ap_id;
-  double start_s = 0.0;
-  double length_s = 0.0;
-  double offset_rad = 0.0;
-};
-
-constexpr double kStretchRssiDbm = -45.0;
-
-// Edits the stretch's bearings in place; returns how many it changed.
-int Inject(sim::SimulatedRun* run, const Stretch& s) {
-  const int64_t t0 = run->odometry.front().t_ns;
-  const auto from = t0 + static_cast<int64_t>(s.start_s * 1e9);
-  const auto to = from + static_cast<int64_t>(s.length_s * 1e9);
-  int changed = 0;
-  for (sim::SimulatedBearing& b : run->bearings) {
-    if (b.ap_id != s.ap_id || b.t_ns < from || b.t_ns >= to) continue;
-    b.azimuth_rad = std::remainder(b.azimuth_rad + s.offset_rad, 2.0 * M_PI);
-    b.rssi_dbm = kStretchRssiDbm;
-    ++changed;
-  }
-  return changed;
-}
+using testing::BiasedStretch;
 
 // The run cut after `end_s` (a shorter test; the estimator is causal, so the
 // poses published up to then are those of the whole run).
 sim::SimulatedRun CutAfter(sim::SimulatedRun run, double end_s) {
   const int64_t end = run.odometry.front().t_ns + static_cast<int64_t>(end_s * 1e9);
-  auto later = [end](int64_t t) { return t > end; };
   run.odometry.erase(std::find_if(run.odometry.begin(), run.odometry.end(),
-                                  [&](const sim::OdometrySample& o) { return later(o.t_ns); }),
+                                  [end](const sim::OdometrySample& o) { return o.t_ns > end; }),
                      run.odometry.end());
-  run.truth.resize(run.odometry.size());
+  run.truth.resize(run.odometry.size());  // the same timestamps as the odometry
   run.bearings.erase(std::find_if(run.bearings.begin(), run.bearings.end(),
-                                  [&](const sim::SimulatedBearing& b) { return later(b.t_ns); }),
+                                  [end](const sim::SimulatedBearing& b) { return b.t_ns > end; }),
                      run.bearings.end());
   return run;
 }
@@ -74,12 +52,12 @@ struct Excess {
   double after_m = 0.0;   // largest excess from the stretch's end + 30 s on
 };
 
-Excess MeasureRecovery(uint64_t seed, const Stretch& s, double observe_after_s) {
-  const double end_s = s.start_s + s.length_s + 30.0 + observe_after_s;
+Excess MeasureRecovery(uint64_t seed, const BiasedStretch& s, double observe_after_s) {
+  const double end_s = s.end_s() + 30.0 + observe_after_s;
   const sim::SimulatedRun clean = CutAfter(
       sim::Simulate(sim::OfficeScenario(sim::OdometryKind::kVioLike, 1380.0, seed)), end_s);
   sim::SimulatedRun injected = clean;
-  const int changed = Inject(&injected, s);
+  const int changed = testing::InjectBiasedStretch(&injected, s);
   // The stretch is real: the AP is heard through it (≈ 10 bearings/s).
   EXPECT_GT(changed, static_cast<int>(4.0 * s.length_s)) << s.ap_id;
   const std::vector<double> a = OnlineErrors(clean);
@@ -89,8 +67,8 @@ Excess MeasureRecovery(uint64_t seed, const Stretch& s, double observe_after_s) 
   for (size_t k = 0; k < a.size(); ++k) {
     const double t = static_cast<double>(clean.odometry[k].t_ns - t0) * 1e-9;
     const double excess = b[k] - a[k];
-    if (t >= s.start_s && t < s.start_s + s.length_s) out.during_m = std::max(out.during_m, excess);
-    if (t >= s.start_s + s.length_s + 30.0) out.after_m = std::max(out.after_m, excess);
+    if (t >= s.start_s && t < s.end_s()) out.during_m = std::max(out.during_m, excess);
+    if (t >= s.end_s() + 30.0) out.after_m = std::max(out.after_m, excess);
   }
   std::printf(
       "seed %llu AP %s %.0f s +%.0f s %.0f deg: excess during %.2f m, after end + 30 s %.2f m\n",
@@ -103,7 +81,12 @@ Excess MeasureRecovery(uint64_t seed, const Stretch& s, double observe_after_s) 
 // most 0.3 m above the clean run.
 void ExpectLeftWithin30s(uint64_t seed, const std::string& ap_id, double start_s,
                          double offset_deg) {
-  const Excess e = MeasureRecovery(seed, {ap_id, start_s, 50.0, offset_deg * M_PI / 180.0}, 60.0);
+  BiasedStretch s;
+  s.ap_id = ap_id;
+  s.start_s = start_s;
+  s.length_s = 50.0;
+  s.offset_rad = offset_deg * M_PI / 180.0;
+  const Excess e = MeasureRecovery(seed, s, 60.0);
   EXPECT_LE(e.after_m, 0.3) << "seed " << seed << ", AP " << ap_id;
 }
 

@@ -259,17 +259,8 @@ int Run(int argc, char** argv) {
   sim::SimulatedRun run = validation.empty() ? sim::Simulate(sc) : LoadValidationRun(validation);
   if (start > 0.0) StartAt(&run, start);
   if (!inject.empty()) {
-    const est::bench::BiasedStretch stretch = est::bench::BiasedStretch::Parse(inject);
-    int changed = 0;
-    for (sim::SimulatedBearing& b : run.bearings) {
-      if (b.ap_index < 0 ||
-          !stretch.Apply(run.aps[static_cast<size_t>(b.ap_index)].id, b.t_ns,
-                         run.odometry.front().t_ns, &b.azimuth_rad, &b.rssi_dbm)) {
-        continue;
-      }
-      b.in_bad_stretch = true;
-      ++changed;
-    }
+    const est::testing::BiasedStretch stretch = est::testing::BiasedStretch::Parse(inject);
+    const int changed = est::testing::InjectBiasedStretch(&run, stretch);
     std::fprintf(stderr, "injected: %d bearings of AP %s\n", changed, stretch.ap_id.c_str());
   }
   // A validation run starts from the daemon's defaults (what viwid run

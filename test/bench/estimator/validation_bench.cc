@@ -471,8 +471,8 @@ int main(int argc, char** argv) {
     const std::string scratch = fs::temp_directory_path().string();
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (!inject.empty()) {
-      const viwid::est::bench::BiasedStretch stretch =
-          viwid::est::bench::BiasedStretch::Parse(inject);
+      const viwid::est::testing::BiasedStretch stretch =
+          viwid::est::testing::BiasedStretch::Parse(inject);
       std::vector<BenchRun> injected = runs;
       std::vector<int> changed;
       for (BenchRun& r : injected)

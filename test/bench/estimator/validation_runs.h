@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "biased_stretch.h"
 #include "viwid/tool/eval.h"
 #include "viwid/tool/tum.h"
 #include "viwid/v1/config.pb.h"
@@ -46,31 +47,9 @@ BenchRun SimulateOfficeRun(const std::string& odometry, uint64_t seed, double du
 // Writes the run's inputs as a recording (what `viwid import` writes).
 void WriteRecording(const BenchRun& run, const std::string& path);
 
-// An injected bad stretch (issue 16, "recovery"): every bearing of `ap_id`
-// in [start_s, start_s + length_s) from the first odometry time is offset by
-// `offset_rad`, and its RSSI raised to at least `rssi_dbm` (looking like good
-// data). Both benches' --inject (validation and trace) take it.
-struct BiasedStretch {
-  std::string ap_id;
-  double start_s = 0.0;
-  double length_s = 0.0;
-  double offset_rad = 0.0;
-  double rssi_dbm = -45.0;
-
-  // "AP:START_S:LEN_S:OFFSET_DEG". The AP id may hold colons itself (the
-  // simulator's APs are MAC addresses): the numbers are the last three
-  // fields. Throws on anything else.
-  static BiasedStretch Parse(const std::string& text);
-  double end_s() const { return start_s + length_s; }
-  // Edits one bearing (azimuth wrapped to (−π, π], RSSI raised) when it is
-  // the stretch's AP inside the stretch (`t0_ns`: the run's first odometry
-  // time); returns whether it did.
-  bool Apply(const std::string& ap_id, int64_t t_ns, int64_t t0_ns, double* azimuth_rad,
-             double* rssi_dbm) const;
-};
-
-// Applies the stretch to a run's bearings; returns the number changed.
-int InjectBiasedStretch(BenchRun* run, const BiasedStretch& stretch);
+// Applies an injected biased stretch (biased_stretch.h) to a run's bearing
+// envelopes; returns the number changed.
+int InjectBiasedStretch(BenchRun* run, const testing::BiasedStretch& stretch);
 
 // A diagnostic (--odometry-truth-until): the odometry becomes the truth up to
 // `until_s` from its first time and drifts as recorded after it (the
