@@ -330,6 +330,7 @@ void ApLifeCycle::UpdateDormancy(int64_t now_ns, Window* window) {
     const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
     const BlockRef bias_block{{BlockKind::kBias, ap.index}, BlockType::kEuclidean, 1, &ap.bias};
     for (const FixedRay& r : ap.fixed_rays) {
+      if (MeasurementModel::TooCloseForABearing(ap, r.world_T_array)) continue;
       if (with_bias) {
         add(FixedRayFactor::CreateWithBias(r), loss_, {ap_block, bias_block});
       } else {

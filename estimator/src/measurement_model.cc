@@ -17,6 +17,13 @@ Eigen::Isometry3d MeasurementModel::WorldTArray(const Keyframe& kf, const RawBea
   return ToIsometry(kf.x) * b.k_T_array;
 }
 
+bool MeasurementModel::TooCloseForABearing(const ApTrack& ap,
+                                           const Eigen::Isometry3d& world_T_array) {
+  constexpr double kMinHorizontalRangeM = 0.2;
+  return (Eigen::Vector2d(ap.x[0], ap.x[1]) - world_T_array.translation().head<2>()).norm() <
+         kMinHorizontalRangeM;
+}
+
 double MeasurementModel::EndfireFactor(double azimuth_rad, bool ambiguous) const {
   if (!ambiguous) return 1.0;
   // Angle from broadside of the front-folded direction.

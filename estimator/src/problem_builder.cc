@@ -67,6 +67,7 @@ void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps,
       problem->AddResidualBlock(model_.BiasPrior(ap), nullptr, &ap.bias);
     }
     for (const FixedRay& ray : ap.fixed_rays) {
+      if (MeasurementModel::TooCloseForABearing(ap, ray.world_T_array)) continue;
       if (with_bias) {
         problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_, ap.x.data(),
                                   &ap.bias);
@@ -80,7 +81,7 @@ void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps,
       if (ap.state != ApState::kActive) continue;
       for (const RawBearing* b : model_.Representatives(kf, ap.index)) {
         const Eigen::Isometry3d wa = MeasurementModel::WorldTArray(kf, *b);
-        if ((Eigen::Vector2d(ap.x[0], ap.x[1]) - wa.translation().head<2>()).norm() < 0.2) continue;
+        if (MeasurementModel::TooCloseForABearing(ap, wa)) continue;
         if (b->ambiguous && !ap.mature && tuning_.immature_ambiguous_rays_hold_pose) {
           // An immature AP seen by a linear array may sit in a wrong basin
           // (a mirror image, a ghost of end-fire garbage): its bearings

@@ -111,9 +111,8 @@ bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>*
       entry.t_ns = b->t_ns;
       entry.ap_id = ap.id;
       const Eigen::Vector3d x(ap.x[0], ap.x[1], ap.x[2]);
-      const double range = (x - wa.translation()).head<2>().norm();
       if (ap.state == ApState::kActive && ap.mature) {
-        if (range < 0.2) continue;
+        if (MeasurementModel::TooCloseForABearing(ap, wa)) continue;
         const double r = BearingResidual(wa, x, b->azimuth_rad - ap.bias, b->ambiguous);
         const double sigma = model_.BearingSigma(*b, wa, ap);
         // Recorded before the inlier test: an outlier's place is a repeat too.

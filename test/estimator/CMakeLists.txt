@@ -13,6 +13,7 @@ set(VIWID_EST_TESTS
   pose_covariance_test
   vertical_test
   turn_consistency_test
+  near_ray_test
 )
 foreach(t ${VIWID_EST_TESTS})
   add_executable(est_${t} ${t}.cc)

@@ -26,6 +26,18 @@ class MeasurementModel {
 
   // world <- array at the bearing's time, from keyframe kf's estimate.
   static Eigen::Isometry3d WorldTArray(const Keyframe& kf, const RawBearing& b);
+  // Whether an array at world_T_array is too close to the AP (within 0.2 m
+  // horizontally) for a bearing factor: under the AP the azimuth is
+  // undefined and its Jacobian grows as 1/range. Such a factor, a fixed ray
+  // above all, pins the AP: when the AP's other data put it behind the ray's
+  // origin, the ray's residual is zero only on its half-line, whose point
+  // nearest the AP is the origin, so the solve pulls the AP onto it (seen on
+  // the simulator: an AP 1e-7 m from a ray's origin for 170 s, its
+  // information ~1e14, and the published pose without covariance for 21% of
+  // the run). Every part that adds a bearing or a ray to a problem (the
+  // window, the marginalization, dormancy) leaves such factors out, judged
+  // at the AP's estimate when the problem is built.
+  static bool TooCloseForABearing(const ApTrack& ap, const Eigen::Isometry3d& world_T_array);
   // σ of a bearing: its own (or the configured) σ, inflated towards
   // end-fire for ambiguous (linear-array) bearings.
   double BearingSigma(const RawBearing& b, const Eigen::Isometry3d& world_T_array,
