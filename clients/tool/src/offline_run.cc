@@ -27,7 +27,8 @@ void AbsorbWindow(const std::vector<std::pair<int64_t, Eigen::Isometry3d>>& wind
 
 OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig& config,
                             const std::string& map_file, void (*progress)(uint64_t, void*),
-                            void* progress_arg) {
+                            void* progress_arg,
+                            const std::function<void(const v1::PoseEstimate&)>& on_pose) {
   daemon::PipelineOptions options;
   std::string error;
   if (!daemon::MakePipelineOptions(config, &options, &error)) {
@@ -56,6 +57,7 @@ OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig
   auto take = [&](const daemon::PipelineOutput& o) {
     for (const v1::PoseEstimate& p : o.poses) {
       r.online.push_back({p.timestamp_ns(), FromProto(p.pose())});
+      if (on_pose) on_pose(p);
     }
     if (o.solved) AbsorbWindow(pipeline->WindowPoses(), &smoothed);
   };

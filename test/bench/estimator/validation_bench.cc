@@ -25,12 +25,15 @@
 #include "viwid/io/config.h"
 #include "viwid/io/map_file.h"
 #include "viwid/tool/ap_map_io.h"
+#include "viwid/tool/convert.h"
 #include "viwid/tool/logging.h"
 #include "viwid/tool/offline_run.h"
 
 namespace fs = std::filesystem;
 using viwid::est::bench::BenchRun;
+using viwid::est::bench::ConsistencyScore;
 using viwid::est::bench::MapScore;
+using viwid::est::bench::PublishedPose;
 using viwid::est::bench::RunScore;
 
 namespace {
@@ -82,6 +85,7 @@ viwid::v1::DaemonConfig MakeConfig(const BenchRun& run, const std::vector<std::s
 
 struct Result {
   RunScore score;
+  ConsistencyScore consistency;
   MapScore map;
   uint64_t gated = 0;
   std::string per_ap;  // "id=gated" per AP of the final map
@@ -121,7 +125,21 @@ Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
     map_file = rec + ".map";
     WriteSurveyedMap(run, g_surveyed_sigma_m, map_file);
   }
-  const viwid::tool::OfflineRunResult r = viwid::tool::RunOffline(rec, config, map_file);
+  std::vector<PublishedPose> published;
+  size_t without_covariance = 0;
+  auto keep = [&](const viwid::v1::PoseEstimate& p) {
+    if (p.covariance_size() != 36) {
+      ++without_covariance;
+      return;
+    }
+    PublishedPose q;
+    q.t_ns = p.timestamp_ns();
+    q.pose = viwid::tool::FromProto(p.pose());
+    for (int i = 0; i < 36; ++i) q.covariance(i / 6, i % 6) = p.covariance(i);
+    published.push_back(q);
+  };
+  const viwid::tool::OfflineRunResult r =
+      viwid::tool::RunOffline(rec, config, map_file, nullptr, nullptr, keep);
   fs::remove(rec);
   if (!map_file.empty()) fs::remove(map_file);
   if (!g_dump_dir.empty()) {
@@ -129,7 +147,18 @@ Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
   }
   Result out;
   out.score = viwid::est::bench::ScoreTrajectory(run.groundtruth, r.online);
-  out.map = viwid::est::bench::ScoreMap(run.aps, viwid::tool::ApPositions(r.map));
+  out.consistency =
+      viwid::est::bench::ScoreConsistency(run.groundtruth, published, without_covariance);
+  std::vector<Eigen::Matrix3d> ap_covariances;
+  for (const viwid::v1::ApEstimate& a : r.map.aps()) {
+    if (a.state() == viwid::v1::AP_STATE_BUFFERING) continue;  // as ApPositions
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    if (a.covariance_size() == 9) {
+      for (int i = 0; i < 9; ++i) c(i / 3, i % 3) = a.covariance(i);
+    }
+    ap_covariances.push_back(c);
+  }
+  out.map = viwid::est::bench::ScoreMap(run.aps, viwid::tool::ApPositions(r.map), ap_covariances);
   out.gated = r.bearings_gated;
   for (const viwid::v1::ApEstimate& a : r.map.aps()) {
     out.per_ap += (out.per_ap.empty() ? "" : " ") + a.ap_mac() + "=" +
@@ -191,7 +220,8 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<RunScor
   if (csv) {
     std::fprintf(csv,
                  "run,source,config,xy_median,xy_p90,xy_max,se2_median,se2_p90,yaw_median_deg,"
-                 "tilt_p90_deg,z_p90_m,aps_found,ap_xy_median,ap_xy_max,ap_z_max,gated\n");
+                 "tilt_p90_deg,z_p90_m,aps_found,ap_xy_median,ap_xy_max,ap_z_max,gated,"
+                 "xy_nees_median,xy_nees_within_95,yaw_nees_median\n");
   }
   for (size_t r = 0; r < runs.size(); ++r) {
     const RunScore& o = odometry[r];
@@ -210,12 +240,38 @@ void PrintMainTable(const std::vector<BenchRun>& runs, const std::vector<RunScor
                   x.map.xy_max, x.map.z_max, static_cast<unsigned long long>(x.gated),
                   x.per_ap.c_str());
       if (csv) {
-        std::fprintf(csv, "%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%.4f,%.4f,%llu\n",
+        const ConsistencyScore& c = x.consistency;
+        std::fprintf(csv,
+                     "%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%.4f,%.4f,%llu,%.3f,"
+                     "%.3f,%.3f\n",
                      runs[r].name.c_str(), runs[r].source.c_str(), variants[v].name.c_str(),
                      s.xy_median, s.xy_p90, s.xy_max, s.se2_median, s.se2_p90, s.yaw_median_deg,
                      s.tilt_p90_deg, s.z_p90_m, x.map.found, x.map.xy_median, x.map.xy_max,
-                     x.map.z_max, static_cast<unsigned long long>(x.gated));
+                     x.map.z_max, static_cast<unsigned long long>(x.gated), c.xy_nees_median,
+                     c.xy_within_95, c.yaw_nees_median);
       }
+    }
+  }
+}
+
+// The published covariance against the error (ConsistencyScore): what a
+// filter fusing the pose would be told, beside what it would meet.
+void PrintConsistencyTable(const std::vector<BenchRun>& runs, const std::vector<Variant>& variants,
+                           const std::vector<std::vector<Result>>& results) {
+  std::printf(
+      "\nPublished covariance against the error (consistent: XY NEES median 1.39 and 95%% of "
+      "it <= 5.99, yaw NEES median 0.45)\n\n"
+      "| run | config | XY NEES median | XY NEES <= 5.99 | yaw NEES median | XY sigma median m | "
+      "XY error median m | poses with / without covariance | final map: AP XY NEES median |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
+  for (size_t r = 0; r < runs.size(); ++r) {
+    for (size_t v = 0; v < variants.size(); ++v) {
+      const Result& x = results[r][v];
+      const ConsistencyScore& c = x.consistency;
+      std::printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %zu / %zu | %.2f |\n",
+                  runs[r].name.c_str(), variants[v].name.c_str(), c.xy_nees_median, c.xy_within_95,
+                  c.yaw_nees_median, c.xy_sigma_median, x.score.xy_median, c.samples, c.without,
+                  x.map.xy_nees_median);
     }
   }
 }
@@ -272,10 +328,13 @@ std::vector<Variant> SweepVariants() {
     return std::string(buf);
   };
   const std::vector<Knob> knobs = {
-      {"bearing_sigma_rad", [&](double k) { return field("bearing_sigma_rad", e.bearing_sigma_rad() * k); }},
+      {"bearing_sigma_rad",
+       [&](double k) { return field("bearing_sigma_rad", e.bearing_sigma_rad() * k); }},
       {"loss_scale", [&](double k) { return field("loss_scale", e.loss_scale() * k); }},
       {"gate_rad", [&](double k) { return field("gate_rad", e.gate_rad() * k); }},
       {"window_s", [&](double k) { return field("window_s", e.window_s() * k); }},
+      {"ap_bias_sigma_rad",
+       [&](double k) { return field("ap_bias_sigma_rad", e.ap_bias_sigma_rad() * k); }},
       {"keyframe_spacing",
        [&](double k) {
          return field("keyframe_interval_s", e.keyframe_interval_s() * k) + " " +
@@ -495,6 +554,7 @@ int main(int argc, char** argv) {
     for (const BenchRun& r : runs)
       odometry.push_back(viwid::est::bench::ScoreTrajectory(r.groundtruth, r.odometry));
     PrintMainTable(runs, odometry, variants, results, csv);
+    if (!sweep) PrintConsistencyTable(runs, variants, results);
     if (!starts.empty()) PrintSummary(runs, odometry, variants, results);
     if (sweep) PrintSweepTable(runs, variants, results);
     if (csv) std::fclose(csv);

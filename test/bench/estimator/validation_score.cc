@@ -1,5 +1,6 @@
 #include "validation_score.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -42,25 +43,63 @@ RunScore ScoreTrajectory(const tool::Trajectory& groundtruth, const tool::Trajec
   return s;
 }
 
+ConsistencyScore ScoreConsistency(const tool::Trajectory& groundtruth,
+                                  const std::vector<PublishedPose>& poses, size_t without) {
+  ConsistencyScore c;
+  c.without = without;
+  std::vector<double> xy, yaw, sigma;
+  size_t within = 0;
+  for (const PublishedPose& p : poses) {
+    Eigen::Isometry3d gt;
+    if (!tool::InterpolatePose(groundtruth, p.t_ns, 0.5, &gt)) continue;
+    const Eigen::Matrix3d r = p.pose.linear();
+    const Eigen::Matrix2d s_xy =
+        (r * p.covariance.topLeftCorner<3, 3>() * r.transpose()).topLeftCorner<2, 2>();
+    const Eigen::Vector2d e = (p.pose.translation() - gt.translation()).head<2>();
+    const double var_yaw = p.covariance(5, 5);
+    if (s_xy.determinant() <= 0.0 || !(var_yaw > 0.0)) continue;
+    const double nees = e.dot(s_xy.ldlt().solve(e));
+    xy.push_back(nees);
+    within += nees <= 5.99 ? 1 : 0;
+    const double e_yaw = std::remainder(est::Yaw(r) - est::Yaw(gt.linear()), 2.0 * M_PI);
+    yaw.push_back(e_yaw * e_yaw / var_yaw);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(s_xy);
+    sigma.push_back(std::sqrt(std::max(es.eigenvalues()[1], 0.0)));
+  }
+  c.samples = xy.size();
+  if (xy.size() < 3) return c;
+  c.xy_nees_median = tool::Summarize(xy).median;
+  c.xy_within_95 = static_cast<double>(within) / static_cast<double>(xy.size());
+  c.yaw_nees_median = tool::Summarize(yaw).median;
+  c.xy_sigma_median = tool::Summarize(sigma).median;
+  return c;
+}
+
 MapScore ScoreMap(const std::vector<tool::ApPosition>& truth,
-                  const std::vector<tool::ApPosition>& estimate) {
-  std::map<std::string, Eigen::Vector3d> est;
-  for (const tool::ApPosition& a : estimate) est[a.id] = a.position;
+                  const std::vector<tool::ApPosition>& estimate,
+                  const std::vector<Eigen::Matrix3d>& covariances) {
+  std::map<std::string, size_t> est;
+  for (size_t i = 0; i < estimate.size(); ++i) est[estimate[i].id] = i;
   MapScore m;
-  std::vector<double> xy;
+  std::vector<double> xy, nees;
   for (const tool::ApPosition& t : truth) {
     auto it = est.find(t.id);
     if (it == est.end()) continue;
     ++m.found;
-    const Eigen::Vector3d d = it->second - t.position;
+    const Eigen::Vector3d d = estimate[it->second].position - t.position;
     xy.push_back(d.head<2>().norm());
     m.z_max = std::max(m.z_max, std::abs(d.z()));
+    if (it->second < covariances.size()) {
+      const Eigen::Matrix2d s = covariances[it->second].topLeftCorner<2, 2>();
+      if (s.determinant() > 0.0) nees.push_back(d.head<2>().dot(s.ldlt().solve(d.head<2>())));
+    }
   }
   if (!xy.empty()) {
     const tool::Stats s = tool::Summarize(xy);
     m.xy_median = s.median;
     m.xy_max = s.max;
   }
+  if (!nees.empty()) m.xy_nees_median = tool::Summarize(nees).median;
   return m;
 }
 

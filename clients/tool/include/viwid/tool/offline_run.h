@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -35,12 +36,16 @@ struct OfflineRunResult {
 // Runs `recording` with `config` (the daemon's configuration). `map_file`, if
 // not empty, is an AP map file (save_map format) loaded first, as the daemon
 // loads its checkpoint. progress(done_bytes) is called now and then.
+// on_pose, if set, sees every published pose as the daemon would send it
+// (with its covariance and flags), in order; OfflineRunResult::online keeps
+// only the poses.
 // Throws std::runtime_error on an unusable config or map file, or a
 // recording that cannot be opened; damage later in the recording ends the
 // run early and is reported in recording_error.
 OfflineRunResult RunOffline(const std::string& recording, const v1::DaemonConfig& config,
                             const std::string& map_file = "",
                             void (*progress)(uint64_t, void*) = nullptr,
-                            void* progress_arg = nullptr);
+                            void* progress_arg = nullptr,
+                            const std::function<void(const v1::PoseEstimate&)>& on_pose = {});
 
 }  // namespace viwid::tool
