@@ -13,6 +13,11 @@ Matrix6d TangentToBodyJacobian(const double* pose) {
   return J;
 }
 
+Eigen::Matrix2d WorldXyCovariance(const Eigen::Isometry3d& map_T_body, const Matrix6d& body_cov) {
+  const Eigen::Matrix3d R = map_T_body.linear();
+  return (R * body_cov.topLeftCorner<3, 3>() * R.transpose()).topLeftCorner<2, 2>();
+}
+
 Matrix6d IncrementToBodyJacobian(const Eigen::Isometry3d& i_T_j) {
   Matrix6d J = Matrix6d::Identity();
   J.topLeftCorner<3, 3>() = i_T_j.linear().transpose();

@@ -8,16 +8,10 @@
 #include <vector>
 
 #include "sim_runner.h"
+#include "viwid/estimator/pose_covariance.h"
 
 namespace viwid::est {
 namespace {
-
-// The world-frame XY block of a published covariance: the position part
-// is in the body frame (ρ = Rᵀ δt), so Σ_world = R Σ_ρρ Rᵀ.
-Eigen::Matrix2d WorldXyCovariance(const PoseOutput& p) {
-  const Eigen::Matrix3d R = p.map_T_body.linear();
-  return (R * p.covariance->topLeftCorner<3, 3>() * R.transpose()).topLeftCorner<2, 2>();
-}
 
 struct Consistency {
   std::vector<double> sigma_xy_m;  // √trace of the XY block, per sample
@@ -32,7 +26,7 @@ Consistency RunConsistency(const sim::SimulatedRun& run) {
   testing::Feed(run, &est, [&](size_t k, const PoseOutput& p, double) {
     if (!p.covariance) return;
     const Eigen::Isometry3d& truth = run.truth[k].world_T_body;
-    const Eigen::Matrix2d S = WorldXyCovariance(p);
+    const Eigen::Matrix2d S = WorldXyCovariance(p.map_T_body, *p.covariance);
     const Eigen::Vector2d e = (p.map_T_body.translation() - truth.translation()).head<2>();
     const Eigen::Matrix3d dR = truth.linear().transpose() * p.map_T_body.linear();
     const double yaw_error = std::atan2(dR(1, 0), dR(0, 0));

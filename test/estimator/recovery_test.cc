@@ -107,7 +107,9 @@ TEST(Recovery, ANegativeStretchIsLeftWithin30sAfterItEnds) {
 // - seed 2: the AP is demoted 30 s into the stretch and matures again on
 //   the stretch's own rays, 1.2 m off;
 // - seed 1: the map holds, but the stretched AP is almost the only one in
-//   view after it, and the heading it turned takes ~50 s to come back.
+//   view after it, and the two APs that come into view at 975 s are then in
+//   the simulator's own bad stretches (80% and 41% of their bearings); the
+//   error is back at 995 s, when those end.
 TEST(Recovery, DISABLED_AStretchThatOutlastsTheDemotionIsLeftWithin30s) {
   ExpectLeftWithin30s(2, "02:00:00:00:00:01", 300.0, 30.0);
 }

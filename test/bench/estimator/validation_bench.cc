@@ -149,14 +149,11 @@ Result RunOne(const BenchRun& run, const viwid::v1::DaemonConfig& config,
   out.score = viwid::est::bench::ScoreTrajectory(run.groundtruth, r.online);
   out.consistency =
       viwid::est::bench::ScoreConsistency(run.groundtruth, published, without_covariance);
-  std::vector<Eigen::Matrix3d> ap_covariances;
+  std::map<std::string, Eigen::Matrix3d> ap_covariances;
   for (const viwid::v1::ApEstimate& a : r.map.aps()) {
-    if (a.state() == viwid::v1::AP_STATE_BUFFERING) continue;  // as ApPositions
-    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-    if (a.covariance_size() == 9) {
-      for (int i = 0; i < 9; ++i) c(i / 3, i % 3) = a.covariance(i);
-    }
-    ap_covariances.push_back(c);
+    if (a.covariance_size() != 9) continue;
+    Eigen::Matrix3d& c = ap_covariances[a.ap_mac()];
+    for (int i = 0; i < 9; ++i) c(i / 3, i % 3) = a.covariance(i);
   }
   out.map = viwid::est::bench::ScoreMap(run.aps, viwid::tool::ApPositions(r.map), ap_covariances);
   out.gated = r.bearings_gated;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "viwid/estimator/pose.h"
+#include "viwid/estimator/pose_covariance.h"
 
 namespace viwid::est::bench {
 namespace {
@@ -53,8 +54,7 @@ ConsistencyScore ScoreConsistency(const tool::Trajectory& groundtruth,
     Eigen::Isometry3d gt;
     if (!tool::InterpolatePose(groundtruth, p.t_ns, 0.5, &gt)) continue;
     const Eigen::Matrix3d r = p.pose.linear();
-    const Eigen::Matrix2d s_xy =
-        (r * p.covariance.topLeftCorner<3, 3>() * r.transpose()).topLeftCorner<2, 2>();
+    const Eigen::Matrix2d s_xy = est::WorldXyCovariance(p.pose, p.covariance);
     const Eigen::Vector2d e = (p.pose.translation() - gt.translation()).head<2>();
     const double var_yaw = p.covariance(5, 5);
     if (s_xy.determinant() <= 0.0 || !(var_yaw > 0.0)) continue;
@@ -77,22 +77,22 @@ ConsistencyScore ScoreConsistency(const tool::Trajectory& groundtruth,
 
 MapScore ScoreMap(const std::vector<tool::ApPosition>& truth,
                   const std::vector<tool::ApPosition>& estimate,
-                  const std::vector<Eigen::Matrix3d>& covariances) {
-  std::map<std::string, size_t> est;
-  for (size_t i = 0; i < estimate.size(); ++i) est[estimate[i].id] = i;
+                  const std::map<std::string, Eigen::Matrix3d>& covariances) {
+  std::map<std::string, Eigen::Vector3d> est;
+  for (const tool::ApPosition& a : estimate) est[a.id] = a.position;
   MapScore m;
   std::vector<double> xy, nees;
   for (const tool::ApPosition& t : truth) {
     auto it = est.find(t.id);
     if (it == est.end()) continue;
     ++m.found;
-    const Eigen::Vector3d d = estimate[it->second].position - t.position;
+    const Eigen::Vector3d d = it->second - t.position;
     xy.push_back(d.head<2>().norm());
     m.z_max = std::max(m.z_max, std::abs(d.z()));
-    if (it->second < covariances.size()) {
-      const Eigen::Matrix2d s = covariances[it->second].topLeftCorner<2, 2>();
-      if (s.determinant() > 0.0) nees.push_back(d.head<2>().dot(s.ldlt().solve(d.head<2>())));
-    }
+    auto c = covariances.find(t.id);
+    if (c == covariances.end()) continue;
+    const Eigen::Matrix2d s = c->second.topLeftCorner<2, 2>();
+    if (s.determinant() > 0.0) nees.push_back(d.head<2>().dot(s.ldlt().solve(d.head<2>())));
   }
   if (!xy.empty()) {
     const tool::Stats s = tool::Summarize(xy);

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,10 +62,9 @@ struct MapScore {
   // 0 when none has one.
   double xy_nees_median = 0;
 };
-// covariances: per estimate (the same order), 3x3 of x, y, z; a zero
-// matrix for an estimate without one. May be empty.
+// covariances: 3x3 (x, y, z) by AP id, for the estimates that have one.
 MapScore ScoreMap(const std::vector<tool::ApPosition>& truth,
                   const std::vector<tool::ApPosition>& estimate,
-                  const std::vector<Eigen::Matrix3d>& covariances = {});
+                  const std::map<std::string, Eigen::Matrix3d>& covariances = {});
 
 }  // namespace viwid::est::bench

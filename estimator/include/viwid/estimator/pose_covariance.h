@@ -44,6 +44,12 @@ Matrix6d BodyPerturbationTransport(const Eigen::Isometry3d& k_T_t);
 std::optional<Matrix6d> PublishedPoseCovariance(const Matrix6d& keyframe_body_cov,
                                                 const RelativeMotion& since_keyframe);
 
+// The world-frame covariance of the horizontal position (x, y) of a pose
+// map_T_body published with body_cov: the position part is in the body
+// frame (ρ = Rᵀδt), so Σ_world = R Σ_ρρ Rᵀ, of which the top-left 2×2.
+// What a consumer compares with a world-frame position error (NEES).
+Eigen::Matrix2d WorldXyCovariance(const Eigen::Isometry3d& map_T_body, const Matrix6d& body_cov);
+
 // Symmetrized m when it is finite and positive definite, else nullopt.
 std::optional<Matrix6d> UsableCovariance(const Matrix6d& m);
 
