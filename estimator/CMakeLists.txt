@@ -22,6 +22,7 @@ add_library(viwid_estimator
   src/turn_consistency.cc
   src/ap_initializer.cc
   src/fixed_ray_sigma.cc
+  src/fixed_ray_information.cc
   src/factors/odometry_factor.cc
   src/factors/bearing_factor.cc
   src/factors/fixed_ray_factor.cc

@@ -11,8 +11,9 @@
 
 namespace viwid::est {
 
-std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
-                                                           const std::vector<double*>& order) {
+std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(
+    ceres::Problem* problem, const std::vector<double*>& order,
+    const std::vector<ceres::ResidualBlockId>* residual_blocks) {
   // A block left out would silently be held constant by Evaluate: refuse.
   int variable = 0;
   {
@@ -30,6 +31,7 @@ std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* probl
   }
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = order;
+  if (residual_blocks != nullptr) eo.residual_blocks = *residual_blocks;
   ceres::CRSMatrix crs;
   if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
   const int n = crs.num_cols;

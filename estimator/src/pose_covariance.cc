@@ -18,6 +18,14 @@ Eigen::Matrix2d WorldXyCovariance(const Eigen::Isometry3d& map_T_body, const Mat
   return (R * body_cov.topLeftCorner<3, 3>() * R.transpose()).topLeftCorner<2, 2>();
 }
 
+Eigen::Matrix3d TangentToWorldXyYawCovariance(const Matrix6d& tangent_cov) {
+  Eigen::Matrix<double, 3, 6> T = Eigen::Matrix<double, 3, 6>::Zero();
+  T(0, 0) = 1.0;
+  T(1, 1) = 1.0;
+  T(2, 5) = 2.0;
+  return T * tangent_cov * T.transpose();
+}
+
 Matrix6d IncrementToBodyJacobian(const Eigen::Isometry3d& i_T_j) {
   Matrix6d J = Matrix6d::Identity();
   J.topLeftCorner<3, 3>() = i_T_j.linear().transpose();

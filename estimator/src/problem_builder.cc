@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <unordered_set>
 
 #include "viwid/estimator/block_covariance.h"
 #include "viwid/estimator/factors/bearing_factor.h"
@@ -15,12 +16,13 @@
 #include "viwid/estimator/factors/odometry_factor.h"
 #include "viwid/estimator/factors/pose_prior_factor.h"
 #include "viwid/estimator/factors/position_prior_factor.h"
+#include "viwid/estimator/fixed_ray_information.h"
 #include "viwid/estimator/prior_blocks.h"
 
 namespace viwid::est {
 
-void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps,
-                           ceres::Problem* problem) const {
+void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps, ceres::Problem* problem,
+                           FixedRayBlocks* fixed_ray_blocks) const {
   std::deque<Keyframe>& keyframes = window->keyframes;
   for (Keyframe& kf : keyframes) {
     problem->AddParameterBlock(kf.x.data(), 7, pose_manifold_);
@@ -68,12 +70,11 @@ void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps,
     }
     for (const FixedRay& ray : ap.fixed_rays) {
       if (MeasurementModel::TooCloseForABearing(ap, ray.world_T_array)) continue;
-      if (with_bias) {
-        problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_, ap.x.data(),
-                                  &ap.bias);
-      } else {
-        problem->AddResidualBlock(FixedRayFactor::Create(ray), loss_, ap.x.data());
-      }
+      const ceres::ResidualBlockId id =
+          with_bias ? problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_,
+                                                ap.x.data(), &ap.bias)
+                    : problem->AddResidualBlock(FixedRayFactor::Create(ray), loss_, ap.x.data());
+      if (fixed_ray_blocks != nullptr) (*fixed_ray_blocks)[ap.index].push_back(id);
     }
   }
   for (Keyframe& kf : keyframes) {
@@ -127,7 +128,8 @@ SolveReport ProblemBuilder::Solve(Window* window, std::vector<ApTrack>* aps,
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  Build(window, aps, &problem);
+  FixedRayBlocks fixed_ray_blocks;
+  Build(window, aps, &problem, &fixed_ray_blocks);
 
   // Snapshot: a failed or non-finite solve restores the last good state.
   std::vector<PoseBlock> kf_backup;
@@ -183,8 +185,19 @@ SolveReport ProblemBuilder::Solve(Window* window, std::vector<ApTrack>* aps,
     std::vector<double*> poses;
     poses.reserve(keyframes.size());
     for (Keyframe& kf : keyframes) poses.push_back(kf.x.data());
+    // The fixed rays are counted with their shared pose error: each AP's as
+    // one summary factor, evaluated instead of them.
+    const std::vector<ceres::ResidualBlockId> replaced =
+        AddFixedRayCovarianceFactors(aps, fixed_ray_blocks, &problem);
+    std::vector<ceres::ResidualBlockId> evaluated;
+    problem.GetResidualBlocks(&evaluated);
+    const std::unordered_set<ceres::ResidualBlockId> rays(replaced.begin(), replaced.end());
+    evaluated.erase(std::remove_if(evaluated.begin(), evaluated.end(),
+                                   [&](ceres::ResidualBlockId id) { return rays.count(id) > 0; }),
+                    evaluated.end());
     const std::vector<double*> order = PoseChainOrder(&problem, poses);
-    if (std::optional<Eigen::MatrixXd> c = LastBlockMarginalCovariance(&problem, order)) {
+    if (std::optional<Eigen::MatrixXd> c =
+            LastBlockMarginalCovariance(&problem, order, &evaluated)) {
       report.newest_covariance = Matrix6d(*c);
     } else {
       report.covariance_unavailable = true;
@@ -200,8 +213,13 @@ bool ProblemBuilder::WithCovariance(
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.enable_fast_removal = true;
   ceres::Problem problem(po);
-  Build(window, aps, &problem);
+  FixedRayBlocks fixed_ray_blocks;
+  Build(window, aps, &problem, &fixed_ray_blocks);
+  for (ceres::ResidualBlockId id : AddFixedRayCovarianceFactors(aps, fixed_ray_blocks, &problem)) {
+    problem.RemoveResidualBlock(id);
+  }
   std::vector<std::pair<const double*, const double*>> pairs;
   pairs.reserve(blocks.size());
   for (const double* b : blocks) pairs.emplace_back(b, b);
@@ -213,6 +231,29 @@ bool ProblemBuilder::WithCovariance(
   if (!covariance.Compute(pairs, &problem)) return false;
   read(covariance);
   return true;
+}
+
+std::vector<ceres::ResidualBlockId> ProblemBuilder::AddFixedRayCovarianceFactors(
+    std::vector<ApTrack>* aps, const FixedRayBlocks& fixed_ray_blocks,
+    ceres::Problem* problem) const {
+  const bool with_bias = options_.ap_bias_sigma_rad > 0.0;
+  std::vector<ceres::ResidualBlockId> replaced;
+  for (ApTrack& ap : *aps) {
+    const auto rays = fixed_ray_blocks.find(ap.index);
+    if (rays == fixed_ray_blocks.end()) continue;
+    // Without a summary (a ray not evaluable) the AP keeps its rays.
+    const std::optional<MarginalPrior> prior = FixedRayCovariancePrior(ap, with_bias, loss_);
+    if (!prior) continue;
+    ceres::CostFunction* factor = MarginalPriorFactor::Create(*prior);
+    if (factor == nullptr) continue;
+    if (with_bias) {
+      problem->AddResidualBlock(factor, nullptr, ap.x.data(), &ap.bias);
+    } else {
+      problem->AddResidualBlock(factor, nullptr, ap.x.data());
+    }
+    replaced.insert(replaced.end(), rays->second.begin(), rays->second.end());
+  }
+  return replaced;
 }
 
 }  // namespace viwid::est

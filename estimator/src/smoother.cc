@@ -386,6 +386,7 @@ void Smoother::Solve(int max_iterations) {
   aps_.InvalidateCovariances();
   solved_newest_id_ = window_.keyframes.back().id;
   solved_newest_cov_ = report.newest_covariance;
+  window_.keyframes.back().covariance_when_newest = report.newest_covariance;
   if (report.covariance_unavailable) ++stats_.pose_covariance_unavailable;
 }
 

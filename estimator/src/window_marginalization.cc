@@ -13,6 +13,7 @@
 #include "viwid/estimator/factors/pose_prior_factor.h"
 #include "viwid/estimator/fixed_ray_set.h"
 #include "viwid/estimator/fixed_ray_sigma.h"
+#include "viwid/estimator/pose_covariance.h"
 #include "viwid/estimator/prior_blocks.h"
 
 namespace viwid::est {
@@ -70,6 +71,16 @@ double WindowMarginalizer::FixedRaySigma(const Keyframe& kf, const RawBearing& b
     if (v) pose_var = std::max(pose_var, tuning_.fixed_ray_marginal_scale * *v);
   }
   return std::sqrt(std::pow(model_.BearingSigma(b, wa, ap), 2) + pose_var);
+}
+
+Eigen::Matrix3d WindowMarginalizer::FrozenPoseCovariance(const Keyframe& kf) const {
+  if (kf.covariance_when_newest) {
+    const Eigen::Matrix3d c = TangentToWorldXyYawCovariance(*kf.covariance_when_newest);
+    if (c.allFinite()) return c;
+  }
+  const double p = tuning_.fixed_ray_position_sigma_m;
+  const double y = tuning_.fixed_ray_yaw_sigma_rad;
+  return Eigen::Vector3d(p * p, p * p, y * y).asDiagonal();
 }
 
 bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>* aps) {
@@ -138,6 +149,7 @@ bool WindowMarginalizer::MarginalizeOldest(Window* window, std::vector<ApTrack>*
         ray.azimuth_rad = b->azimuth_rad;
         ray.sigma_rad = FixedRaySigma(k0, *b, wa, ap);
         ray.ambiguous = b->ambiguous;
+        ray.pose_cov = FrozenPoseCovariance(k0);
         AddFixedRay(&ap.fixed_rays, ray, tuning_.fixed_ray_min_spacing_m,
                     ap.mature ? tuning_.max_fixed_rays_mature : tuning_.max_fixed_rays_per_ap);
         entry.fixed_ray = true;

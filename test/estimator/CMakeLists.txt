@@ -9,6 +9,7 @@ set(VIWID_EST_TESTS
   dormancy_test
   estimator_smoke_test
   fixed_ray_sigma_test
+  fixed_ray_information_test
   prior_place_history_test
   pose_covariance_test
   vertical_test

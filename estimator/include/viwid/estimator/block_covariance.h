@@ -31,9 +31,11 @@ namespace viwid::est {
 // fails or is not finite, or H is numerically rank deficient / not positive
 // definite (a Cholesky pivot L_ii² ≤ 1e-12 × H_ii: direction i is not
 // observed beyond what the others explain; scale-invariant per block).
-// Only evaluates the problem; nothing is modified.
-std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(ceres::Problem* problem,
-                                                           const std::vector<double*>& order);
+// Only evaluates the problem; nothing is modified. `residual_blocks`
+// (optional): evaluate only these (default: all of the problem's).
+std::optional<Eigen::MatrixXd> LastBlockMarginalCovariance(
+    ceres::Problem* problem, const std::vector<double*>& order,
+    const std::vector<ceres::ResidualBlockId>* residual_blocks = nullptr);
 
 // The order for a chain of poses (oldest first, non-empty): the poses but
 // the newest, every other variable block of the problem (in the problem's

@@ -50,6 +50,11 @@ std::optional<Matrix6d> PublishedPoseCovariance(const Matrix6d& keyframe_body_co
 // What a consumer compares with a world-frame position error (NEES).
 Eigen::Matrix2d WorldXyCovariance(const Eigen::Isometry3d& map_T_body, const Matrix6d& body_cov);
 
+// The world-frame covariance over (x, y, yaw) of a pose block from its
+// tangent covariance (1): δt is already world-frame and the world yaw is
+// 2·δφ_z, so rows (0, 1, 5) with the last doubled.
+Eigen::Matrix3d TangentToWorldXyYawCovariance(const Matrix6d& tangent_cov);
+
 // Symmetrized m when it is finite and positive definite, else nullopt.
 std::optional<Matrix6d> UsableCovariance(const Matrix6d& m);
 

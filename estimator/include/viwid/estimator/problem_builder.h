@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -57,7 +58,11 @@ class ProblemBuilder {
 
   // Adds the window's factors to `problem` (which must not own the manifold
   // and the loss). The parameter blocks are the window's and the APs' memory.
-  void Build(Window* window, std::vector<ApTrack>* aps, ceres::Problem* problem) const;
+  // The residual blocks of each active AP's fixed rays, by AP index.
+  using FixedRayBlocks = std::map<int, std::vector<ceres::ResidualBlockId>>;
+  // `fixed_ray_blocks` (optional) receives them.
+  void Build(Window* window, std::vector<ApTrack>* aps, ceres::Problem* problem,
+             FixedRayBlocks* fixed_ray_blocks = nullptr) const;
   // Builds and solves (max_iterations ≤ 0: the options' limits in iterations
   // and time). The window must not be empty.
   SolveReport Solve(Window* window, std::vector<ApTrack>* aps, int max_iterations) const;
@@ -70,6 +75,14 @@ class ProblemBuilder {
                       const std::function<void(const ceres::Covariance&)>& read) const;
 
  private:
+  // Per active AP with fixed rays, the rays' information with their shared
+  // pose error (fixed_ray_information.h) as one factor: what the covariances
+  // (the published pose's, the APs') count instead of the rays themselves.
+  // Returns the rays' blocks that a factor now stands for (to leave out).
+  std::vector<ceres::ResidualBlockId> AddFixedRayCovarianceFactors(
+      std::vector<ApTrack>* aps, const FixedRayBlocks& fixed_ray_blocks,
+      ceres::Problem* problem) const;
+
   const EstimatorOptions& options_;
   const EstimatorTuning& tuning_;
   const MeasurementModel& model_;

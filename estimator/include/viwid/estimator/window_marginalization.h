@@ -65,6 +65,10 @@ class WindowMarginalizer {
   // σ of a fixed-pose ray from keyframe kf's bearing b (fixed_ray_sigma.h).
   double FixedRaySigma(const Keyframe& kf, const RawBearing& b, const Eigen::Isometry3d& wa,
                        const ApTrack& ap) const;
+  // What kf's fixed rays record as their pose's uncertainty (FixedRay::
+  // pose_cov): its marginal when it was the newest keyframe, else the
+  // fixed-ray constants.
+  Eigen::Matrix3d FrozenPoseCovariance(const Keyframe& kf) const;
 
   const EstimatorOptions& options_;
   const EstimatorTuning& tuning_;

@@ -58,6 +58,10 @@ struct Keyframe {
   // before the keyframe leaves the window when its bearings will become
   // fixed-pose rays (fixed_ray_sigma.h); unset: the constants are used.
   std::optional<Matrix6d> marginal_covariance;
+  // Its tangent marginal from the solve at which it was the newest keyframe
+  // (the published pose's, free): what its fixed rays' shared pose error is
+  // taken from (fixed_ray_information.h).
+  std::optional<Matrix6d> covariance_when_newest;
   std::vector<RawBearing> bearings;  // all APs, arrival order
   // Representatives (indices into bearings) per AP, computed on demand and
   // dropped when a bearing is added (window_factors.h, Representatives).

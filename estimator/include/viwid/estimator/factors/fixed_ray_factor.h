@@ -30,6 +30,9 @@ struct FixedRay {
   double azimuth_rad = 0.0;
   double sigma_rad = 0.07;  // σ_eff, pose uncertainty included
   bool ambiguous = false;
+  // Covariance of the frozen pose over (x, y, yaw) in the world frame when
+  // the ray was made (fixed_ray_information.h: the rays' shared error).
+  Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
