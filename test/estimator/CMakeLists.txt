@@ -10,6 +10,7 @@ set(VIWID_EST_TESTS
   estimator_smoke_test
   fixed_ray_sigma_test
   fixed_ray_information_test
+  fixed_ray_covariance_test
   prior_place_history_test
   pose_covariance_test
   vertical_test
