@@ -25,16 +25,7 @@ const Eigen::Vector3d kAp(5.0, 3.0, 2.5);
 // loose in position, tight in heading), the second with one bearing to an
 // AP that 40 fixed rays from a circle about it place; every factor agrees
 // with the state.
-struct Fixture {
-  EstimatorOptions options;
-  EstimatorTuning tuning;
-  MeasurementModel model{options, tuning};
-  std::unique_ptr<ceres::Manifold> manifold = MakePoseManifold();
-  ceres::CauchyLoss loss{1.0};
-  ProblemBuilder builder{options, tuning, model, manifold.get(), &loss};
-  Window window;
-  std::vector<ApTrack> aps;
-
+struct Fixture : testing::BuilderParts {
   explicit Fixture(const Eigen::Matrix3d& ray_pose_cov) {
     options.ap_bias_sigma_rad = 0.0;
     Keyframe k1;

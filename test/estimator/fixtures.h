@@ -3,15 +3,19 @@
 // chosen errors).
 #pragma once
 
+#include <ceres/loss_function.h>
+
+#include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-
 #include "viwid/estimator/estimator.h"
+#include "viwid/estimator/measurement_model.h"
 #include "viwid/estimator/pose.h"
+#include "viwid/estimator/problem_builder.h"
 
 namespace viwid::est::testing {
 
@@ -38,5 +42,18 @@ inline double TrueAzimuth(const Eigen::Isometry3d& world_T_body, const Eigen::Is
 }
 
 inline std::string ApName(int i) { return "02:00:00:00:00:0" + std::to_string(i); }
+
+// A ProblemBuilder with everything it refers to, and an empty window and AP
+// table to build from (tests of the window problem itself).
+struct BuilderParts {
+  EstimatorOptions options;
+  EstimatorTuning tuning;
+  MeasurementModel model{options, tuning};
+  std::unique_ptr<ceres::Manifold> manifold = MakePoseManifold();
+  ceres::CauchyLoss loss{1.0};
+  ProblemBuilder builder{options, tuning, model, manifold.get(), &loss};
+  Window window;
+  std::vector<ApTrack> aps;
+};
 
 }  // namespace viwid::est::testing

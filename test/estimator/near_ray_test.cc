@@ -33,16 +33,7 @@ FixedRay RayFrom(double x, double y, double azimuth_rad = NAN) {
   return r;
 }
 
-struct Fixture {
-  EstimatorOptions options;
-  EstimatorTuning tuning;
-  MeasurementModel model{options, tuning};
-  std::unique_ptr<ceres::Manifold> manifold = MakePoseManifold();
-  ceres::CauchyLoss loss{1.0};
-  ProblemBuilder builder{options, tuning, model, manifold.get(), &loss};
-  Window window;
-  std::vector<ApTrack> aps;
-
+struct Fixture : testing::BuilderParts {
   Fixture() {
     options.ap_bias_sigma_rad = 0.0;  // the AP block alone carries the rays
     Keyframe kf;
