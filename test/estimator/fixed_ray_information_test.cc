@@ -77,12 +77,16 @@ TEST(FixedRayInformation, MatchesTheScatterOfApsMappedFromPosesWithACommonError)
   std::mt19937 rng(3);
   std::normal_distribution<double> g(0.0, 1.0);
   const Eigen::LLT<Eigen::Matrix3d> shared_sqrt(shared);
-  const int trials = 1500;
+  const int trials = 2000;
   Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
   ApTrack ap;
   ap.state = ApState::kActive;
   for (int t = 0; t < trials; ++t) {
-    const Eigen::Vector3d e = shared_sqrt.matrixL() * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    // One draw per statement: the order of a constructor's arguments is
+    // unspecified, and the test must see the same draws with every compiler.
+    Eigen::Vector3d z;
+    for (int i = 0; i < 3; ++i) z(i) = g(rng);
+    const Eigen::Vector3d e = shared_sqrt.matrixL() * z;
     ap.fixed_rays.clear();
     for (const Eigen::Isometry3d& p : poses) {
       FixedRay ray;
@@ -121,7 +125,9 @@ TEST(FixedRayInformation, MatchesTheScatterOfApsMappedFromPosesWithACommonError)
     scatter += err * err.transpose() / trials;
   }
 
-  // The prior at the last trial's estimate, and the rays as independent.
+  // The prior at the true AP (its rays from the last trial), and the rays
+  // as independent.
+  ap.x = {ap_true.x(), ap_true.y(), ap_true.z()};
   const std::optional<MarginalPrior> prior = FixedRayCovariancePrior(ap, false, nullptr);
   ASSERT_TRUE(prior.has_value());
   const Eigen::Matrix2d predicted = prior->Information().topLeftCorner<2, 2>().inverse();
@@ -129,7 +135,7 @@ TEST(FixedRayInformation, MatchesTheScatterOfApsMappedFromPosesWithACommonError)
   const Eigen::Matrix2d independent =
       FixedRayCovariancePrior(ap, false, nullptr)->Information().topLeftCorner<2, 2>().inverse();
 
-  // Compared along the scatter's principal axes (1500 draws: ~4% on a variance).
+  // Compared along the scatter's principal axes (2000 draws: ~3% on a variance).
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(scatter);
   for (int i = 0; i < 2; ++i) {
     const Eigen::Vector2d u = axes.eigenvectors().col(i);
