@@ -49,22 +49,19 @@ Eigen::MatrixXd SharedPoseErrorInformation(const std::vector<RayRow>& rows,
 }
 
 std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool with_bias,
-                                                     const ceres::LossFunction* loss) {
+                                                     const ceres::LossFunction* loss,
+                                                     const std::vector<size_t>& rays,
+                                                     const FixedRayEvaluator& evaluate) {
   const int d = with_bias ? 4 : 3;
   std::vector<RayRow> rows;
-  rows.reserve(ap.fixed_rays.size());
+  rows.reserve(rays.size());
   Eigen::Matrix3d shared = Eigen::Matrix3d::Zero();
-  double bias = ap.bias;
-  const double* params[2] = {ap.x.data(), &bias};
-  for (const FixedRay& ray : ap.fixed_rays) {
-    if (MeasurementModel::TooCloseForABearing(ap, ray.world_T_array)) continue;
-    const std::unique_ptr<ceres::CostFunction> cost(with_bias ? FixedRayFactor::CreateWithBias(ray)
-                                                              : FixedRayFactor::Create(ray));
+  for (size_t i : rays) {
+    const FixedRay& ray = ap.fixed_rays.at(i);
     double r = 0.0;
     double j_ap[3];
     double j_bias = 0.0;
-    double* jacobians[2] = {j_ap, &j_bias};
-    if (!cost->Evaluate(params, &r, jacobians) || !std::isfinite(r)) return std::nullopt;
+    if (!evaluate(i, &r, j_ap, &j_bias) || !std::isfinite(r)) return std::nullopt;
     double w = 1.0;
     if (loss != nullptr) {
       double rho[3];
@@ -101,6 +98,26 @@ std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool wit
                         &dropped);
   if (prior.A.rows() == 0) return std::nullopt;
   return prior;
+}
+
+std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool with_bias,
+                                                     const ceres::LossFunction* loss) {
+  std::vector<size_t> rays;
+  for (size_t i = 0; i < ap.fixed_rays.size(); ++i) {
+    if (!MeasurementModel::TooCloseForABearing(ap, ap.fixed_rays[i].world_T_array)) {
+      rays.push_back(i);
+    }
+  }
+  double bias = ap.bias;
+  const double* params[2] = {ap.x.data(), &bias};
+  return FixedRayCovariancePrior(
+      ap, with_bias, loss, rays, [&](size_t i, double* r, double* j_ap, double* j_bias) {
+        const FixedRay& ray = ap.fixed_rays[i];
+        const std::unique_ptr<ceres::CostFunction> cost(
+            with_bias ? FixedRayFactor::CreateWithBias(ray) : FixedRayFactor::Create(ray));
+        double* jacobians[2] = {j_ap, j_bias};
+        return cost->Evaluate(params, r, jacobians);
+      });
 }
 
 }  // namespace viwid::est

@@ -68,13 +68,14 @@ void ProblemBuilder::Build(Window* window, std::vector<ApTrack>* aps, ceres::Pro
       problem->AddParameterBlock(&ap.bias, 1);
       problem->AddResidualBlock(model_.BiasPrior(ap), nullptr, &ap.bias);
     }
-    for (const FixedRay& ray : ap.fixed_rays) {
+    for (size_t i = 0; i < ap.fixed_rays.size(); ++i) {
+      const FixedRay& ray = ap.fixed_rays[i];
       if (MeasurementModel::TooCloseForABearing(ap, ray.world_T_array)) continue;
       const ceres::ResidualBlockId id =
           with_bias ? problem->AddResidualBlock(FixedRayFactor::CreateWithBias(ray), loss_,
                                                 ap.x.data(), &ap.bias)
                     : problem->AddResidualBlock(FixedRayFactor::Create(ray), loss_, ap.x.data());
-      if (fixed_ray_blocks != nullptr) (*fixed_ray_blocks)[ap.index].push_back(id);
+      if (fixed_ray_blocks != nullptr) (*fixed_ray_blocks)[ap.index].push_back({i, id});
     }
   }
   for (Keyframe& kf : keyframes) {
@@ -241,8 +242,20 @@ std::vector<ceres::ResidualBlockId> ProblemBuilder::AddFixedRayCovarianceFactors
   for (ApTrack& ap : *aps) {
     const auto rays = fixed_ray_blocks.find(ap.index);
     if (rays == fixed_ray_blocks.end()) continue;
+    std::vector<size_t> indices;
+    std::vector<ceres::ResidualBlockId> block_of(ap.fixed_rays.size(), nullptr);
+    for (const FixedRayBlock& block : rays->second) {
+      indices.push_back(block.ray);
+      block_of[block.ray] = block.id;
+    }
+    // Evaluated as the problem holds them (no loss: the prior weighs them).
+    const FixedRayEvaluator evaluate = [&](size_t ray, double* r, double* j_ap, double* j_bias) {
+      double* jacobians[2] = {j_ap, j_bias};
+      return problem->EvaluateResidualBlock(block_of[ray], false, nullptr, r, jacobians);
+    };
     // Without a summary (a ray not evaluable) the AP keeps its rays.
-    const std::optional<MarginalPrior> prior = FixedRayCovariancePrior(ap, with_bias, loss_);
+    const std::optional<MarginalPrior> prior =
+        FixedRayCovariancePrior(ap, with_bias, loss_, indices, evaluate);
     if (!prior) continue;
     ceres::CostFunction* factor = MarginalPriorFactor::Create(*prior);
     if (factor == nullptr) continue;
@@ -251,7 +264,7 @@ std::vector<ceres::ResidualBlockId> ProblemBuilder::AddFixedRayCovarianceFactors
     } else {
       problem->AddResidualBlock(factor, nullptr, ap.x.data());
     }
-    replaced.insert(replaced.end(), rays->second.begin(), rays->second.end());
+    for (const FixedRayBlock& block : rays->second) replaced.push_back(block.id);
   }
   return replaced;
 }

@@ -33,6 +33,8 @@
 #include <ceres/loss_function.h>
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -56,13 +58,29 @@ Eigen::MatrixXd SharedPoseErrorInformation(const std::vector<RayRow>& rows,
                                            const Eigen::Vector2d& ap_xy,
                                            const Eigen::Matrix3d& shared_cov);
 
-// The AP's fixed rays (those the problem uses: not from under the AP) as one
-// linear factor over [AP, bias (when `with_bias`)] carrying that information, at the
-// current estimate, with r₀ = 0: it says how well the rays know the AP, not
-// where it is, so it stands in for them in a covariance, never in a solve.
-// Σ_e is the mean of the rays' own pose covariances (FixedRay::pose_cov), so
-// an AP mapped while the trajectory was uncertain stays uncertain. nullopt
-// when the AP has no such rays or a ray cannot be evaluated.
+// Evaluates the AP's fixed ray `ray` (an index into ApTrack::fixed_rays) at
+// the current estimate: its whitened residual, without the loss, and its
+// Jacobians over the AP (3) and the bias (1; not written without one). False
+// when it cannot be evaluated.
+using FixedRayEvaluator =
+    std::function<bool(size_t ray, double* residual, double* jacobian_ap, double* jacobian_bias)>;
+
+// The AP's fixed rays `rays` (indices into ApTrack::fixed_rays, evaluated by
+// `evaluate`) as one linear factor over [AP, bias (when `with_bias`)]
+// carrying that information, at the current estimate, with r₀ = 0: it says
+// how well the rays know the AP, not where it is, so it stands in for them in
+// a covariance, never in a solve. Each ray is weighted as the solve weighs it
+// under `loss` (may be null). Σ_e is the mean of the rays' own pose
+// covariances (FixedRay::pose_cov), so an AP mapped while the trajectory was
+// uncertain stays uncertain. nullopt when there are no rays or one cannot be
+// evaluated.
+std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool with_bias,
+                                                     const ceres::LossFunction* loss,
+                                                     const std::vector<size_t>& rays,
+                                                     const FixedRayEvaluator& evaluate);
+
+// The same for the rays a window problem would use (not from under the AP),
+// each evaluated by a factor of its own: for a caller without the problem.
 std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool with_bias,
                                                      const ceres::LossFunction* loss);
 

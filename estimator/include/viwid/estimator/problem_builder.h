@@ -58,8 +58,14 @@ class ProblemBuilder {
 
   // Adds the window's factors to `problem` (which must not own the manifold
   // and the loss). The parameter blocks are the window's and the APs' memory.
-  // The residual blocks of each active AP's fixed rays, by AP index.
-  using FixedRayBlocks = std::map<int, std::vector<ceres::ResidualBlockId>>;
+  // The residual block of one of an AP's fixed rays, and which ray
+  // (its index in ApTrack::fixed_rays).
+  struct FixedRayBlock {
+    size_t ray = 0;
+    ceres::ResidualBlockId id = nullptr;
+  };
+  // The fixed-ray blocks of each active AP, by AP index.
+  using FixedRayBlocks = std::map<int, std::vector<FixedRayBlock>>;
   // `fixed_ray_blocks` (optional) receives them.
   void Build(Window* window, std::vector<ApTrack>* aps, ceres::Problem* problem,
              FixedRayBlocks* fixed_ray_blocks = nullptr) const;
@@ -78,7 +84,8 @@ class ProblemBuilder {
   // Per active AP with fixed rays, the rays' information with their shared
   // pose error (fixed_ray_information.h) as one factor: what the covariances
   // (the published pose's, the APs') count instead of the rays themselves.
-  // Returns the rays' blocks that a factor now stands for (to leave out).
+  // The rays are evaluated from their blocks in `problem`. Returns the
+  // rays' blocks that a factor now stands for (to leave out).
   std::vector<ceres::ResidualBlockId> AddFixedRayCovarianceFactors(
       std::vector<ApTrack>* aps, const FixedRayBlocks& fixed_ray_blocks,
       ceres::Problem* problem) const;
