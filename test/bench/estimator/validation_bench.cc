@@ -275,7 +275,8 @@ void PrintConsistencyTable(const std::vector<BenchRun>& runs, const std::vector<
 
 // Per source and configuration, over the runs: the median of the runs' XY
 // medians and p90s beside odometry's, the worst run, and how many runs are
-// worse than their odometry at the median. Single runs move with rounding
+// worse than their odometry at the median and at the maximum (issue 16's
+// "no divergence": the maximum at most the odometry's). Single runs move with rounding
 // (docs/estimator.md); a change is judged on many. The "median" of an even
 // count is the upper of the two middle values (what the figures in
 // docs/estimator.md and docs/notes were measured with).
@@ -288,11 +289,12 @@ void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<RunScore>
   };
   std::printf(
       "\n| source | config | runs | median of XY medians / p90s m (odometry) | worst median m | "
-      "medians worse than odometry |\n|---|---|---|---|---|---|\n");
+      "medians worse than odometry | maxima above odometry's |\n|---|---|---|---|---|---|---|\n");
   for (const char* source : {"validation", "simulator"}) {
     for (size_t v = 0; v < variants.size(); ++v) {
       std::vector<double> med, p90, omed, op90;
       int worse = 0;
+      int above_max = 0;
       for (size_t r = 0; r < runs.size(); ++r) {
         if (runs[r].source != source) continue;
         const RunScore& o = odometry[r];
@@ -302,11 +304,12 @@ void PrintSummary(const std::vector<BenchRun>& runs, const std::vector<RunScore>
         omed.push_back(o.xy_median);
         op90.push_back(o.xy_p90);
         worse += s.xy_median > o.xy_median;
+        above_max += s.xy_max > o.xy_max;
       }
       if (med.empty()) continue;
-      std::printf("| %s | %s | %zu | %.2f / %.2f (%.2f / %.2f) | %.2f | %d |\n", source,
+      std::printf("| %s | %s | %zu | %.2f / %.2f (%.2f / %.2f) | %.2f | %d | %d |\n", source,
                   variants[v].name.c_str(), med.size(), median(med), median(p90), median(omed),
-                  median(op90), *std::max_element(med.begin(), med.end()), worse);
+                  median(op90), *std::max_element(med.begin(), med.end()), worse, above_max);
     }
   }
 }
