@@ -62,12 +62,7 @@ std::optional<MarginalPrior> FixedRayCovariancePrior(const ApTrack& ap, bool wit
     double j_ap[3];
     double j_bias = 0.0;
     if (!evaluate(i, &r, j_ap, &j_bias) || !std::isfinite(r)) return std::nullopt;
-    double w = 1.0;
-    if (loss != nullptr) {
-      double rho[3];
-      loss->Evaluate(r * r, rho);  // the weight the solve gives it (as Marginalize)
-      w = std::sqrt(std::max(rho[1], 0.0));
-    }
+    const double w = RobustWeight(loss, r * r);  // the weight the solve gives it
     RayRow row;
     row.jacobian.resize(d);
     row.jacobian << w * j_ap[0], w * j_ap[1], w * j_ap[2];

@@ -29,6 +29,13 @@ int MarginalPrior::Find(const BlockKey& key) const {
   return -1;
 }
 
+double RobustWeight(const ceres::LossFunction* loss, double squared_norm) {
+  if (loss == nullptr) return 1.0;
+  double rho[3];
+  loss->Evaluate(squared_norm, rho);
+  return std::sqrt(std::max(rho[1], 0.0));
+}
+
 void InformationSquareRoot(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
                            const MarginalizationOptions& options, Eigen::MatrixXd* A,
                            Eigen::VectorXd* r0, int* dropped) {
@@ -127,12 +134,7 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
       return result;  // ok = false
     }
     if (moved && !f.cost->Evaluate(current.data(), r.data(), nullptr)) return result;
-    double w = 1.0;
-    if (f.loss != nullptr) {
-      double rho[3];
-      f.loss->Evaluate(r.squaredNorm(), rho);  // the robust weight of the current residual
-      w = std::sqrt(std::max(rho[1], 0.0));
-    }
+    const double w = RobustWeight(f.loss, r.squaredNorm());  // of the current residual
     result.factor_weights.push_back(w);
     // Tangent Jacobian of the whole factor in the global ordering.
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, n);

@@ -98,6 +98,11 @@ MarginalizationResult Marginalize(const std::vector<LinearizedFactor>& factors,
                                   const std::vector<BlockKey>& marginalize,
                                   const MarginalizationOptions& options = {});
 
+// The weight a robust loss gives a residual of squared norm `squared_norm`
+// in a linearization: √ρ'(s) (1 without a loss), the same for every factor
+// the estimator linearizes.
+double RobustWeight(const ceres::LossFunction* loss, double squared_norm);
+
 // Square root of an information matrix as above (rows: kept eigen-directions).
 void InformationSquareRoot(const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
                            const MarginalizationOptions& options, Eigen::MatrixXd* A,
